@@ -1,20 +1,29 @@
 """One exception tree for everything a user can get wrong or a link can do.
 
-The CLI turns any `PenguError` into one line on stderr and its `exit_code`;
-it never shows a traceback for these. Wrap lower-level errors with
-``raise SomeError(...) from exc``.
+Every error Pengu reports to a user is a `PenguError` subclass defined here,
+and each class names its exit code in ``exit_code``. The CLI (pengu.cli.main)
+turns any of them into one line on stderr and that code; it never shows a
+traceback for these. Wrap lower-level errors with ``raise SomeError(...) from
+exc``. The README's exit-code table lists every code used here (a test checks
+the two against each other).
 
-Exit codes (the README's table): 1 any other failure (a file that cannot be
-written, a simulation or analysis that cannot run), 2 a bad value or input
-file (also click's own usage errors), 3 the link, 4 a schema mismatch,
-5 refused by the robot (or by the firmware core in the simulation), 6 flash
-(PlatformIO), 7 a servo or its bus.
+Internal errors that never reach a user stay where they are raised (for
+example the XM430 emulator's ``BadPacket``, which the emulated bus counts as a
+CRC error, as a real servo would stay silent).
 """
 from __future__ import annotations
 
+from typing import Any
+
+#: A command that finished.
+OK_EXIT = 0
+#: Interrupted (Ctrl-C): what was done so far is kept (`pengu sim sweep` resumes).
+INTERRUPTED_EXIT = 130
+
 
 class PenguError(Exception):
-    """Base of every error Pengu reports to a user."""
+    """Base of every error Pengu reports to a user: any other failure (a
+    file that cannot be written, a simulation or analysis that cannot run)."""
 
     exit_code = 1
 
@@ -28,6 +37,30 @@ class InvalidValue(PenguError, ValueError):
     exit_code = 2
 
 
+class FieldOutOfRange(InvalidValue):
+    """A message field is outside its schema range (or of the wrong kind);
+    pengu.protocol.codec.validate raises it (codec names it too).
+
+    Attributes (for callers that show the value another way, e.g. degrees):
+    ``message`` (schema name), ``field``, ``index`` (the nack.field index),
+    ``value``, ``min``, ``max``, ``unit``, ``element`` (array index or None).
+    """
+
+    exit_code = 2
+
+    def __init__(self, text: str, *, message: str, field: str, index: int, value: Any,
+                 min: Any, max: Any, unit: str, element: int | None = None) -> None:
+        super().__init__(text)
+        self.message = message
+        self.field = field
+        self.index = index
+        self.value = value
+        self.min = min
+        self.max = max
+        self.unit = unit
+        self.element = element
+
+
 class LinkError(PenguError):
     """Talking to the robot (or SITL) failed."""
 
@@ -37,13 +70,19 @@ class LinkError(PenguError):
 class PortError(LinkError):
     """The serial port is missing, busy, or went away (unplugged mid-run)."""
 
+    exit_code = 3
+
 
 class LinkTimeout(LinkError):
     """The robot did not answer within the timeout, after all retries."""
 
+    exit_code = 3
+
 
 class BadFrame(LinkError):
     """A frame failed its CRC, length or id check (never decoded)."""
+
+    exit_code = 3
 
 
 class SchemaMismatch(LinkError):
@@ -61,9 +100,61 @@ class Nacked(LinkError):
     exit_code = 5
 
 
+class FlashError(PenguError):
+    """PlatformIO is missing, offline, or the build/upload failed (`pengu flash`)."""
+
+    exit_code = 6
+
+
+class ServoError(PenguError):
+    """A servo did not answer, refused a write, or reported an error (`pengu servo`)."""
+
+    exit_code = 7
+
+
 class SimError(PenguError):
     """A simulation, sweep or report could not run as asked."""
+
+    exit_code = 1
 
 
 class AnalysisError(PenguError):
     """A trial, mass model or trial list cannot be analysed as given."""
+
+    exit_code = 1
+
+
+class TrialFileError(AnalysisError, InvalidValue):
+    """A mocap or power file that is missing or not in a format read here (bad input)."""
+
+    exit_code = 2
+
+
+class LogFormatError(PenguError):
+    """A file is not a Pengu telemetry log (bad magic or header)."""
+
+    exit_code = 2
+
+
+class SchemaError(PenguError):
+    """protocol/schema.toml has something the generator does not understand."""
+
+    exit_code = 1
+
+
+class StaleReadme(SchemaError):
+    """protocol/README.md lacks the message-table markers."""
+
+    exit_code = 1
+
+
+def all_errors() -> list[type[PenguError]]:
+    """Every error class of the tree, base first (for the exit-code table's test)."""
+    out: list[type[PenguError]] = []
+    todo: list[type[PenguError]] = [PenguError]
+    while todo:
+        cls = todo.pop(0)
+        if cls not in out:
+            out.append(cls)
+            todo.extend(cls.__subclasses__())
+    return out

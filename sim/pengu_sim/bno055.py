@@ -55,6 +55,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from pengu.errors import InvalidValue
+
 _NOISE_SALT = 0xB0055            # separates the IMU's noise from SensorNoise's
 _PHASE_SALT = 0xB0055C10C
 
@@ -76,11 +78,11 @@ class Bno055:
 
     def __post_init__(self) -> None:
         if not 1.0 <= self.output_rate_hz <= 1000.0:
-            raise ValueError(f"output_rate_hz {self.output_rate_hz} outside 1..1000")
+            raise InvalidValue(f"output_rate_hz {self.output_rate_hz} outside 1..1000")
         if self.fusion_delay_s < 0 or self.i2c_read_s < 0:
-            raise ValueError("fusion_delay_s and i2c_read_s must be >= 0")
+            raise InvalidValue(f"fusion_delay_s {self.fusion_delay_s} and i2c_read_s {self.i2c_read_s} must be >= 0")
         if self.phase_s is not None and not 0.0 <= self.phase_s < 1.0 / self.output_rate_hz:
-            raise ValueError(f"phase_s {self.phase_s} outside 0..{1.0 / self.output_rate_hz}")
+            raise InvalidValue(f"phase_s {self.phase_s} outside 0..{1.0 / self.output_rate_hz}")
 
     @property
     def gyro_noise_deg_s(self) -> float:

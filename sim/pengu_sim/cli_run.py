@@ -164,10 +164,7 @@ def run(config, mu, f_hz, phase_deg, leg_amp_deg, hip_amp_deg, hip_offset_deg, t
     from pengu_sim import runner
     from pengu_sim.configs import get_config
 
-    try:
-        cfg = get_config(config)
-    except ValueError as exc:
-        raise InvalidValue(str(exc)) from exc
+    cfg = get_config(config)  # InvalidValue: the allowed names
     _check_range("mu", mu, 0.01, 2.0)
     _check_range("f", f_hz, 0.2, 4.0)
     _check_range("leg-amp", leg_amp_deg, 0.0, 143.0)
@@ -237,7 +234,7 @@ def run(config, mu, f_hz, phase_deg, leg_amp_deg, hip_amp_deg, hip_offset_deg, t
                 export_trial(cfg, mu, export_mocap, export_power, f_hz=f_hz, hip_phase_deg=phase_deg,
                              leg_amp_deg=leg_amp_deg, hip_amp_deg=hip_amp_deg, hip_offset_deg=hip_offset_deg,
                              criteria=crit, rows=rows, model=model)
-            except ValueError as exc:
+            except (SimError, ValueError) as exc:  # a fallen rollout, data a writer refuses
                 raise SimError(f"--export-mocap/--export-power: {exc}") from exc
             from pathlib import Path
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from pengu.errors import InvalidValue
+
 TOTAL_MASS_KG = 2.29          # docs/DESIGN.md §1, every configuration
 HIP_AXIS_HEIGHT_M = 0.150     # neutral standing pose, floor to hip axis
 TIMESTEP_S = 0.001            # physics step (docs/DESIGN.md §3)
@@ -29,9 +31,9 @@ class Config:
 
     def __post_init__(self) -> None:
         if self.gait not in GAIT_CODES:
-            raise ValueError(f"gait must be 'U' or 'R', got {self.gait!r}")
+            raise InvalidValue(f"gait {self.gait!r}: one of {', '.join(GAIT_CODES)}")
         if not 1.0 <= self.com_ratio <= 1.5:
-            raise ValueError(f"com_ratio {self.com_ratio} outside 1.0..1.5")
+            raise InvalidValue(f"com_ratio {self.com_ratio} outside 1.0..1.5")
 
     @property
     def gait_code(self) -> int:
@@ -54,5 +56,5 @@ def get_config(config: "str | Config") -> Config:
         return config
     key = str(config).upper()
     if key not in CONFIGS:
-        raise ValueError(f"unknown configuration {config!r}; one of {', '.join(CONFIGS)}")
+        raise InvalidValue(f"unknown configuration {config!r}; one of {', '.join(CONFIGS)}")
     return CONFIGS[key]

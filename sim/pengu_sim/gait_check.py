@@ -62,6 +62,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from pengu.errors import SimError
+
 #: per-foot contact-force sensors (contact, data="force", reduce="netforce": world-frame net force on the foot)
 FORCE_SENSORS = ("foot_l_force", "foot_r_force")
 #: a foot "carries most of the load" at this share of the total normal force or more
@@ -97,7 +99,7 @@ def lowest_point(kind: str, size: np.ndarray, pos: np.ndarray, mat: np.ndarray) 
     if kind == "box":
         corner = -np.sign(rz) * size[..., 0:3]
         return pos + (r @ corner[..., None])[..., 0]
-    raise ValueError(f"foot geom type {kind!r}: the gait check knows ellipsoid, sphere, capsule, box")
+    raise SimError(f"foot geom type {kind!r}: the gait check knows ellipsoid, sphere, capsule, box")
 
 
 def lowest_vertex(verts: np.ndarray, pos: np.ndarray, mat: np.ndarray) -> np.ndarray:
@@ -149,7 +151,7 @@ class GaitProbe:
         self.kinds = [names.get(int(model.geom_type[g]), str(int(model.geom_type[g]))) for g in self.feet]
         for k in self.kinds:
             if k not in names.values():
-                raise ValueError(f"foot geom type {k}: the gait check knows {', '.join(names.values())}")
+                raise SimError(f"foot geom type {k}: the gait check knows {', '.join(names.values())}")
         self.sizes = [model.geom_size[g].copy() for g in self.feet]
         self.verts = [None] * len(self.feet)            # a mesh foot: its vertices in the geom frame
         for i, g in enumerate(self.feet):
@@ -163,7 +165,7 @@ class GaitProbe:
             self.floor_z = 0.0
         free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
         if len(free) != 1:
-            raise ValueError(f"the gait check needs one free root joint, the model has {len(free)}")
+            raise SimError(f"the gait check needs one free root joint, the model has {len(free)}")
         self.root_body = int(model.jnt_bodyid[free[0]])
         self.root_dof = int(model.jnt_dofadr[free[0]])
         self.weight_n = float(model.body_subtreemass[self.root_body]) * float(-model.opt.gravity[2])

@@ -43,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pengu.errors import InvalidValue, SimError
 from pengu_sim.model import feet
 
 # analysis segment -> MuJoCo bodies (first = the cluster frame)
@@ -268,7 +269,7 @@ def export_trial(config, mu: float, mocap_path: str | Path | None, power_path: s
     cfg = get_config(config)
     criteria = criteria or Criteria()
     if window not in ("metric", "rollout"):
-        raise ValueError(f"window {window!r}: 'metric' or 'rollout'")
+        raise InvalidValue(f"window {window!r}: 'metric' or 'rollout'")
     if model is None:
         model = build_model(cfg, mu)
     if rows is None:
@@ -281,7 +282,7 @@ def export_trial(config, mu: float, mocap_path: str | Path | None, power_path: s
     k_end = int(tr["k_end"][0])
     k0 = int(round(criteria.warmup_s / dtc)) if window == "metric" else 0
     if k_end - k0 < 2:
-        raise ValueError(f"rollout fell at {rows['fall_time_s'][0]:.2f} s: nothing to export")
+        raise SimError(f"the rollout fell at {rows['fall_time_s'][0]:.2f} s: nothing to export")
     k1 = k_end if max_s is None else min(k_end, k0 + int(round(max_s / dtc)))
     sel = slice(k0, k1 + 1)
     qpos = np.asarray(tr["qpos"][0][sel], dtype=np.float64)

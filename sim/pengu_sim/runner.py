@@ -80,6 +80,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from pengu.errors import InvalidValue
 from pengu_sim.bno055 import Bno055
 from pengu_sim.configs import ROLLOUT_S, SETTLE_S, get_config
 from pengu_sim.gait_check import GAIT_CHECK_COLUMNS, GaitProbe, gait_check_metrics
@@ -149,13 +150,13 @@ class Criteria:
 
     def __post_init__(self) -> None:
         if self.velocity_reading not in VELOCITY_READINGS:
-            raise ValueError(f"velocity_reading {self.velocity_reading!r}: one of {', '.join(VELOCITY_READINGS)}")
+            raise InvalidValue(f"velocity_reading {self.velocity_reading!r}: one of {', '.join(VELOCITY_READINGS)}")
         if self.imu not in IMU_MODELS:
-            raise ValueError(f"imu {self.imu!r}: one of {', '.join(IMU_MODELS)}")
+            raise InvalidValue(f"imu {self.imu!r}: one of {', '.join(IMU_MODELS)}")
         if self.perturb not in PERTURB_MODES:
-            raise ValueError(f"perturb {self.perturb!r}: one of {', '.join(PERTURB_MODES)}")
+            raise InvalidValue(f"perturb {self.perturb!r}: one of {', '.join(PERTURB_MODES)}")
         if not 0.0 <= self.warmup_s < ROLLOUT_S:
-            raise ValueError(f"warmup_s {self.warmup_s} outside 0..{ROLLOUT_S}")
+            raise InvalidValue(f"warmup_s {self.warmup_s} outside 0..{ROLLOUT_S}")
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -245,7 +246,8 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
               (f_hz, hip_phase_deg, leg_amp_deg, hip_amp_deg, hip_offset_deg)]
     n = arrays[0].shape[0]
     if any(a.shape != (n,) for a in arrays):
-        raise ValueError("f_hz, hip_phase_deg, leg_amp_deg, hip_amp_deg, hip_offset_deg must be 1-D of one length")
+        raise InvalidValue("f_hz, hip_phase_deg, leg_amp_deg, hip_amp_deg, hip_offset_deg must be 1-D of one length, "
+                           f"got shapes {[a.shape for a in arrays]}")
     torso_amp = np.broadcast_to(np.asarray(torso_amp_deg, float), (n,))
     torso_phase = np.broadcast_to(np.asarray(torso_phase_deg, float), (n,))
     if model is None:

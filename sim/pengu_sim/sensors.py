@@ -37,6 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pengu.errors import SimError
+
 TICKS_PER_REV = 4096                       # XM430 position resolution
 RAD_PER_TICK = 2.0 * math.pi / TICKS_PER_REV
 TORQUE_CONSTANT_NM_A = 4.1 / 2.3           # XM430-W350: 4.1 N·m stall / 2.3 A stall (12 V)
@@ -228,7 +230,7 @@ class BatchSensors:
         nz = self.noise
         if self.bno is not None:
             if step is None:
-                raise ValueError("BatchSensors.read: the BNO055 model needs the physics step")
+                raise SimError("BatchSensors.read: the BNO055 model needs the physics step (step=None)")
             quat, gyro = self.bno.read(step)
         else:
             quat, gyro = imu_from_sensordata(sd, self.lay)

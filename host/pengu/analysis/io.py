@@ -30,13 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pengu.errors import AnalysisError, InvalidValue
+from pengu.errors import AnalysisError, TrialFileError
 
-
-class TrialFileError(AnalysisError, InvalidValue):
-    """A mocap or power file that is missing or not in a format read here (exit 2, bad input)."""
-
-    exit_code = 2
 
 TIME_NAMES = ("time_s", "t_s", "time", "t", "timestamp_s")
 _AXIS_RE = re.compile(r"^(?P<name>.+?)[ _.:](?P<axis>[xyzXYZ])(?:_(?P<unit>mm|m))?$")

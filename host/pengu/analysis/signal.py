@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pengu.errors import InvalidValue
+
 DEFAULT_MAX_GAP_S = 0.10
 
 
@@ -23,7 +25,7 @@ DEFAULT_MAX_GAP_S = 0.10
 def _butter2(cutoff_hz: float, rate_hz: float, kind: str) -> tuple[np.ndarray, np.ndarray]:
     """Second-order Butterworth (bilinear transform, pre-warped): (b, a)."""
     if not 0 < cutoff_hz < rate_hz / 2:
-        raise ValueError(f"cutoff {cutoff_hz} Hz must lie in (0, {rate_hz / 2}) Hz")
+        raise InvalidValue(f"cutoff {cutoff_hz} Hz must lie in (0, {rate_hz / 2}) Hz")
     k = math.tan(math.pi * cutoff_hz / rate_hz)
     q = 1 / math.sqrt(2)
     norm = 1 / (1 + k / q + k * k)

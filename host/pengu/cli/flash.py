@@ -10,7 +10,7 @@ from pathlib import Path
 
 import click
 
-from pengu.errors import PenguError
+from pengu.errors import FlashError, PenguError
 
 #: Messages in PlatformIO's output that mean it could not download what it
 #: needs (platform, toolchain, libraries) from its registry.
@@ -19,12 +19,6 @@ _OFFLINE_MARKERS = ("HTTPClientError", "Could not resolve", "ConnectionError",
                     "Network is unreachable", "InternetConnectionError", "urlopen error",
                     "Connection refused", "You are not connected to the Internet",
                     "ReadTimeout", "ConnectTimeout")
-
-
-class FlashError(PenguError):
-    """PlatformIO is missing, offline, or the build/upload failed."""
-
-    exit_code = 6
 
 
 #: Where an installed (non-editable) package keeps its copy of the PlatformIO

@@ -33,7 +33,8 @@ class LazyGroup(click.Group):
     `commands_table` maps a name to ("module:attribute", short help); the help
     listing reads the short help from it, so listing imports nothing. It also
     maps every `PenguError` (and an OS error: full disk, permission denied)
-    to one clear line and its exit code (README, "Exit codes").
+    to one clear line and the exit code its class names (pengu.errors; the
+    README's exit-code table lists them all).
     """
 
     commands_table: dict[str, tuple[str, str]] = COMMANDS
@@ -59,7 +60,7 @@ class LazyGroup(click.Group):
             # check their paths first; this keeps the promise for the rest.
             where = f"{exc.filename}: " if exc.filename else ""
             click.secho(f"error: {where}{exc.strerror or exc}", fg="red", err=True)
-            ctx.exit(1)
+            ctx.exit(PenguError.exit_code)
 
     def list_commands(self, ctx: click.Context) -> list[str]:
         names = list(self.commands_table)

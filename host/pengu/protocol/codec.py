@@ -44,7 +44,7 @@ import struct
 from enum import IntEnum
 from typing import Any
 
-from pengu.errors import BadFrame, InvalidValue, SchemaMismatch
+from pengu.errors import BadFrame, FieldOutOfRange, InvalidValue, SchemaMismatch
 from pengu.protocol import framing
 from pengu.protocol import generated as g
 from pengu.protocol.generated import *  # noqa: F401,F403  (messages and enums)
@@ -63,27 +63,6 @@ _INT_RANGE = {
     "u8": (0, 0xFF), "i8": (-0x80, 0x7F), "u16": (0, 0xFFFF), "i16": (-0x8000, 0x7FFF),
     "u32": (0, 0xFFFFFFFF), "i32": (-0x80000000, 0x7FFFFFFF),
 }
-
-
-class FieldOutOfRange(InvalidValue):
-    """A message field is outside its schema range (or of the wrong kind).
-
-    Attributes (for callers that show the value another way, e.g. degrees):
-    ``message`` (schema name), ``field``, ``index`` (the nack.field index),
-    ``value``, ``min``, ``max``, ``unit``, ``element`` (array index or None).
-    """
-
-    def __init__(self, text: str, *, message: str, field: str, index: int, value: Any,
-                 min: Any, max: Any, unit: str, element: int | None = None) -> None:
-        super().__init__(text)
-        self.message = message
-        self.field = field
-        self.index = index
-        self.value = value
-        self.min = min
-        self.max = max
-        self.unit = unit
-        self.element = element
 
 
 def spec(key: int | str | type | Message) -> MessageSpec:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from pengu.errors import StaleReadme
 from pengu.protocol import schema as sch
 from pengu.protocol.schema import SCALARS, Field, Message, Schema, camel, const_camel
 
@@ -32,10 +33,6 @@ VECTORS = "protocol/vectors/messages.json"
 BAD_VECTORS = "protocol/vectors/bad_frames.json"
 TABLE_BEGIN = "<!-- BEGIN GENERATED MESSAGE TABLE (pengu protocol gen) -->"
 TABLE_END = "<!-- END GENERATED MESSAGE TABLE -->"
-
-
-class StaleReadme(sch.SchemaError):
-    """protocol/README.md lacks the message-table markers."""
 
 
 # ---------------------------------------------------------------- C++

@@ -41,7 +41,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from pengu.errors import PenguError
+from pengu.errors import SchemaError
 
 #: Repository root (host/pengu/protocol/schema.py -> ../../..).
 REPO_ROOT = Path(__file__).resolve().parents[3]
@@ -89,10 +89,6 @@ _CPP_KEYWORDS = frozenset(
 )
 # Names the generated Python message classes already use (methods of spec.Message).
 _RESERVED = frozenset({"to_dict"})
-
-
-class SchemaError(PenguError):
-    """protocol/schema.toml has something the generator does not understand."""
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pengu.errors import InvalidValue, LinkTimeout, PenguError, PortError
+from pengu.errors import InvalidValue, LinkTimeout, PortError, ServoError
 
 ADDR_MODEL_NUMBER = 0
 ADDR_ID = 7
@@ -48,12 +48,6 @@ SCAN_BAUDS = (57600, 1_000_000, 115200, 2_000_000, 3_000_000, 4_000_000, 9600)
 MODELS = {1020: "XM430-W350", 1030: "XM430-W210", 1060: "XL430-W250", 1080: "XC430-W150",
           1070: "XC430-W240", 1120: "XM540-W270", 1110: "XM540-W150", 1200: "XL330-M288",
           1190: "XL330-M077"}
-
-
-class ServoError(PenguError):
-    """A servo did not answer, refused a write, or reported an error."""
-
-    exit_code = 7
 
 
 @dataclass(frozen=True)

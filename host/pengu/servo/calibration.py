@@ -29,7 +29,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pengu.errors import InvalidValue, PenguError
+from pengu.errors import InvalidValue
 
 JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
 #: Dynamixel ids the firmware expects out of the box (Joint order).
@@ -136,7 +136,7 @@ class Calibration:
         try:
             doc = tomllib.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError as exc:
-            raise PenguError(f"calibration file {path} not found (run `pengu servo calibrate -o {path}`)") from exc
+            raise InvalidValue(f"calibration file {path} not found (run `pengu servo calibrate -o {path}`)") from exc
         except UnicodeDecodeError as exc:
             raise InvalidValue(f"calibration {path} is not a TOML text file (not UTF-8 at byte {exc.start})") from exc
         except OSError as exc:

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pengu.errors import PenguError
+from pengu.errors import InvalidValue, LogFormatError
 from pengu.telemetry.logfile import Kind, LogReader
 
 JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
@@ -59,8 +59,6 @@ def load(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
     rows: dict[str, list] = {c: [] for c in columns()}
     t0_host = reader.header.get("started_unix_s", 0.0)
     if isinstance(t0_host, bool) or not isinstance(t0_host, (int, float)) or not math.isfinite(t0_host):
-        from pengu.telemetry.logfile import LogFormatError
-
         raise LogFormatError(f"{path}: header started_unix_s {t0_host!r} is not a time in seconds")
     first_ms = None
     prev_seq = None
@@ -166,7 +164,7 @@ def write_parquet(cols: dict[str, np.ndarray], path: str | Path, meta: dict | No
 
 def export(path: str | Path, csv: str | Path | None = None, parquet: str | Path | None = None) -> dict:
     if csv is None and parquet is None:
-        raise PenguError("give --csv OUT or --parquet OUT (or both)")
+        raise InvalidValue("give --csv OUT or --parquet OUT (or both)")
     from pengu.cli.checks import writing
 
     cols, meta = load(path)

@@ -46,7 +46,7 @@ from enum import IntEnum
 from pathlib import Path
 from typing import BinaryIO, Iterator
 
-from pengu.errors import PenguError
+from pengu.errors import LogFormatError, PenguError
 
 MAGIC = b"PENGULOG\x01\n"
 FORMAT_VERSION = 1
@@ -55,12 +55,6 @@ _CRC = struct.Struct("<I")
 #: Longest record data accepted when reading (a frame is < 256 bytes).
 MAX_RECORD = 1 << 20
 FSYNC_PERIOD_S = 1.0
-
-
-class LogFormatError(PenguError):
-    """A file is not a Pengu telemetry log (bad magic or header)."""
-
-    exit_code = 2
 
 
 class Kind(IntEnum):

@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pengu.errors import InvalidValue
+
 ASSETS = Path(__file__).resolve().parent / "assets"
 
 HIP_Y_M = 0.055                 # hip joints from the midline (pengu.xml)
@@ -56,7 +58,7 @@ def sole_vertices(side: str) -> np.ndarray:
     """(n, 3) vertices of the left ("l") or right ("r") sole in its mesh frame (m):
     origin at mid-width and mid-length, z = 0 at the sole's lowest point (the inner edge)."""
     if side not in ("l", "r"):
-        raise ValueError(f"side must be 'l' or 'r', got {side!r}")
+        raise InvalidValue(f"side {side!r}: 'l' or 'r'")
     y_mid = sole_mid_y_m()
     pts = []
     for y in np.linspace(SOLE_INNER_Y_M, SOLE_OUTER_Y_M, GRID):

@@ -50,15 +50,13 @@ def serve(config: str, mu: float, plant: str, speed: float, port_file: str | Non
     import os
     import sys
 
-    from pengu.errors import SimError
+    from pengu.errors import InvalidValue, SimError
     from pengu_sim.sitl.plant import make_plant
     from pengu_sim.sitl.server import Server
 
     if not speed > 0:
-        raise SimError(f"--speed {speed} must be > 0")
+        raise InvalidValue(f"--speed {speed} must be > 0 (times real time)")
     if not 0.0 < servo_voltage_v <= 16.0:  # NaN too: a bad value, exit 2
-        from pengu.errors import InvalidValue
-
         raise InvalidValue(f"--servo-voltage {servo_voltage_v} V must be in (0, 16] V")
     if port_file is not None:
         from pengu.cli.checks import output_file
@@ -66,7 +64,7 @@ def serve(config: str, mu: float, plant: str, speed: float, port_file: str | Non
         output_file("--port-file", port_file)
     if view:
         if plant != "mujoco":
-            raise SimError("--view needs the mujoco plant")
+            raise InvalidValue(f"--view needs --plant mujoco, not {plant}")
         if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY") and sys.platform.startswith("linux"):
             raise SimError("--view needs a display (DISPLAY is not set); run headless without --view")
     try:

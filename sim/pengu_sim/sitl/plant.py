@@ -21,6 +21,8 @@ from typing import Protocol
 
 import numpy as np
 
+from pengu.errors import InvalidValue
+
 N_JOINTS = 5
 #: Time constant of the XM430's position loop as seen from the goal (a
 #: ~5 Hz first-order response at the default PID gains; an approximation).
@@ -88,4 +90,4 @@ def make_plant(kind: str, config: str = "C6", mu: float = 0.1, seed: int = 0, se
         from pengu_sim.sitl.mujoco_plant import MujocoPlant
 
         return MujocoPlant(config, mu, seed=seed, ideal_imu=ideal_imu)
-    raise ValueError(f"unknown plant {kind!r} (kinematic, mujoco or emulated)")
+    raise InvalidValue(f"unknown plant {kind!r}: one of kinematic, mujoco, emulated")

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pengu.errors import InvalidValue
 from pengu.link.transport import PtyMaster, open_pty
 
 N_JOINTS = 5
@@ -90,7 +91,7 @@ class Server:
     def __init__(self, plant, robot=None, pty: PtyMaster | None = None, speed: float = 1.0,
                  exit_on_disconnect: bool = False, viewer=None, hold_idle: bool = True):
         if not speed > 0:
-            raise ValueError("speed must be > 0")
+            raise InvalidValue(f"speed {speed!r} must be > 0 (times real time)")
         self.plant = plant
         self.robot = robot if robot is not None else ShimRobot()
         self.pty = pty if pty is not None else open_pty()

@@ -45,18 +45,13 @@ def _check_criteria(evaluator: str, overrides: dict[str, str]) -> None:
     """Build the Criteria the workers will build, so that a bad override is one line now."""
     import math
 
-    from pengu.errors import InvalidValue, PenguError
+    from pengu.errors import InvalidValue
 
     from . import evaluator as ev
 
     if not overrides:
         return
-    try:
-        crit = ev.make_criteria(evaluator, overrides)
-    except PenguError as exc:  # an unknown name, a value of the wrong type
-        raise InvalidValue(str(exc)) from exc
-    except ValueError as exc:  # Criteria's own range checks
-        raise InvalidValue(f"--criteria {' '.join(f'{k}={v}' for k, v in overrides.items())}: {exc}") from exc
+    crit = ev.make_criteria(evaluator, overrides)  # InvalidValue names the override
     for name, value in ev.criteria_to_dict(crit).items():
         if name in overrides and isinstance(value, float) and not math.isfinite(value):
             raise InvalidValue(f"--criteria {name}={overrides[name]}: must be a finite number")
@@ -188,11 +183,13 @@ def sweep(preset, out, grid_file, configs, mu, f, phase, leg_amp, hip_amp, hip_o
         with progress:
             summary = run_sweep(spec, on_start=on_start, on_progress=on_progress)
     except KeyboardInterrupt:
+        from pengu.errors import INTERRUPTED_EXIT
+
         from . import store
 
         console.print(f"interrupted: {len(store.done_unit_ids(spec.out))} units are safely in {out}; "
                       "run the same command again to resume")
-        sys.exit(130)
+        sys.exit(INTERRUPTED_EXIT)
     for note in summary.get("notes", []):
         if note != summary.get("batch_note"):
             click.echo(f"note: {note}", err=True)

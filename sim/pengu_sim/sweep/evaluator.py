@@ -26,7 +26,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any, Callable
 
-from pengu.errors import SimError
+from pengu.errors import InvalidValue, SimError
 
 REAL = "pengu_sim.runner:rollout_batch"
 FAKE = "pengu_sim.sweep.testing:fake_rollout_batch"
@@ -47,7 +47,7 @@ def _module_name(spec: str) -> str:
 @lru_cache(maxsize=None)
 def resolve(spec: str) -> Callable[..., dict]:
     if ":" not in spec:
-        raise SimError(f"evaluator {spec!r}: expected 'module:function'")
+        raise InvalidValue(f"evaluator {spec!r}: expected 'module:function'")
     mod_name, fn = spec.split(":", 1)
     try:
         mod = importlib.import_module(mod_name)
@@ -93,7 +93,7 @@ def make_criteria(spec: str, overrides: dict[str, str] | None = None):
     cls = criteria_class(spec)
     if cls is None:
         if overrides:
-            raise SimError(f"evaluator {spec} has no Criteria to override")
+            raise InvalidValue(f"--criteria: evaluator {spec} has no Criteria to override")
         return None
     default = cls()
     if not overrides:
@@ -102,11 +102,15 @@ def make_criteria(spec: str, overrides: dict[str, str] | None = None):
     kw = {}
     for name, text in overrides.items():
         if name not in current:
-            raise SimError(f"--criteria {name}: unknown; known: {', '.join(current)}")
+            raise InvalidValue(f"--criteria {name}: unknown; known: {', '.join(current)}")
         kw[name] = _cast_like(current[name], text, name)
-    if dataclasses.is_dataclass(default):
-        return dataclasses.replace(default, **kw)
-    return cls(**{**current, **kw})
+    try:  # the Criteria's own range checks
+        if dataclasses.is_dataclass(default):
+            return dataclasses.replace(default, **kw)
+        return cls(**{**current, **kw})
+    except ValueError as exc:
+        given = " ".join(f"{k}={v}" for k, v in overrides.items())
+        raise InvalidValue(f"--criteria {given}: {exc}") from exc
 
 
 def criteria_from_dict(spec: str, d: dict):
@@ -131,7 +135,7 @@ def _cast_like(example, text: str, name: str):
             return float(text)
         return type(example)(text) if example is not None else text
     except ValueError as exc:
-        raise SimError(f"--criteria {name}={text}: expected a {type(example).__name__}") from exc
+        raise InvalidValue(f"--criteria {name}={text}: expected a {type(example).__name__}") from exc
 
 
 def _hash_files(paths) -> str:

@@ -20,12 +20,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from pengu.errors import InvalidValue
+
 
 def robust_plane(success: np.ndarray, phase_circular: bool) -> np.ndarray:
     """success[n_f, n_phase] (bool) -> robust[n_f, n_phase] (bool)."""
     s = np.asarray(success, dtype=bool)
     if s.ndim != 2:
-        raise ValueError(f"robust_plane needs a 2-D plane, got shape {s.shape}")
+        raise InvalidValue(f"robust_plane needs a 2-D plane, got shape {s.shape}")
     r = s.copy()
     # f neighbours: only the ones that exist
     r[1:, :] &= s[:-1, :]

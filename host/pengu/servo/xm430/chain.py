@@ -25,6 +25,8 @@ from __future__ import annotations
 import copy
 import struct
 
+from pengu.errors import InvalidValue
+
 from . import control_table as ct
 from . import packets as pk
 from .servo import XM430
@@ -42,14 +44,14 @@ class XM430Chain:
         ids = tuple(ids)
         bad = [i for i in ids if not 0 <= i <= 252]
         if bad:
-            raise ValueError(f"servo ids {bad} outside 0..252")
+            raise InvalidValue(f"servo ids {bad} outside 0..252")
         if baud not in ct.BAUD_CODES:
-            raise ValueError(f"baud {baud} is not an XM430 rate ({', '.join(map(str, ct.BAUD_CODES))})")
+            raise InvalidValue(f"baud {baud} is not an XM430 rate ({', '.join(map(str, ct.BAUD_CODES))})")
         if not 0 <= return_delay <= 254:
-            raise ValueError(f"return_delay {return_delay} outside 0..254 (Return Delay Time, unit 2 µs)")
+            raise InvalidValue(f"return_delay {return_delay} outside 0..254 (Return Delay Time, unit 2 µs)")
         positions = list(positions) if positions is not None else [2048] * len(ids)
         if len(positions) != len(ids):
-            raise ValueError(f"{len(positions)} positions for {len(ids)} servos")
+            raise InvalidValue(f"{len(positions)} positions for {len(ids)} servos")
         self.bus_baud = baud
         self.time_s = 0.0
         self.input_voltage_v = input_voltage_v
@@ -109,7 +111,7 @@ class XM430Chain:
     # ------------------------------------------------------------ time
     def advance(self, dt_s: float) -> None:
         if dt_s < 0:
-            raise ValueError(f"dt_s {dt_s} < 0: time only moves forward")
+            raise InvalidValue(f"dt_s {dt_s} < 0: time only moves forward")
         self.time_s += dt_s
         for s in self.servos:
             s.advance(dt_s)

@@ -103,7 +103,10 @@ class Packet:
 
 
 class BadPacket(ValueError):
-    """A framed packet whose CRC or length does not check."""
+    """A framed packet whose CRC or length does not check.
+
+    Internal to the emulator, not a PenguError: the emulated bus counts it as a
+    CRC error and stays silent, as a real servo does, so it never reaches a user."""
 
 
 def parse_one(raw: bytes) -> Packet:
