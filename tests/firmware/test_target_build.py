@@ -88,6 +88,28 @@ def test_flash_and_ram_fit(firmware, capsys):
     assert ram <= RAM_MAX, f"RAM {ram} B > {RAM_MAX} B"
 
 
+#: Where the docs state the measured sizes: (file, pattern with flash and RAM in KB).
+DOCUMENTED_SIZES = (
+    ("README.md", r"the core alone is ([0-9.]+) KB of flash and ([0-9.]+) KB of static RAM"),
+    ("firmware/README.md", r"\*\*([0-9.]+) KB flash, ([0-9.]+) KB static RAM\*\*"),
+)
+
+
+def test_documented_sizes_are_the_measured_ones(firmware):
+    """The README and firmware/README.md state this build's sizes (to 0.5 KB
+    flash / 0.1 KB RAM: other compilers and small changes move them a little)."""
+    elf, _ = firmware
+    out = subprocess.run(["arm-none-eabi-size", str(elf)], capture_output=True, text=True, check=True).stdout
+    text, data, bss = (int(x) for x in out.splitlines()[1].split()[:3])
+    flash_kb, ram_kb = (text + data) / 1024, (data + bss) / 1024
+    for doc, pattern in DOCUMENTED_SIZES:
+        m = re.search(pattern, (ROOT / doc).read_text(encoding="utf-8").replace("\n", " "))
+        assert m, f"{doc} no longer states the sizes as {pattern!r}"
+        said_flash, said_ram = float(m.group(1)), float(m.group(2))
+        assert abs(said_flash - flash_kb) <= 0.5, f"{doc} says {said_flash} KB flash; measured {flash_kb:.1f} KB"
+        assert abs(said_ram - ram_kb) <= 0.1, f"{doc} says {said_ram} KB RAM; measured {ram_kb:.2f} KB"
+
+
 def test_missing_toolchain_skips_locally_and_fails_in_ci(monkeypatch):
     monkeypatch.setattr(shutil, "which", lambda name: None)
     monkeypatch.delenv("CI", raising=False)

@@ -125,7 +125,6 @@ public:
     uint8_t state() const { return state_; }
     uint16_t fault_flags() const { return fault_flags_; }
     uint32_t vel_clip_count() const { return vel_clip_count_; }
-    uint32_t events_dropped() const { return events_dropped_; }
     const Limits& limits() const { return limits_; }
     const GaitGenerator& gait() const { return gait_; }
     const TorsoRollController& torso() const { return torso_; }
@@ -181,7 +180,6 @@ private:
 
     Event pending_[kMaxEventsPerTick] = {};
     uint8_t n_pending_ = 0;
-    uint32_t events_dropped_ = 0;
 };
 
 }  // namespace pengu

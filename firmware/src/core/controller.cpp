@@ -12,10 +12,8 @@ inline float fabs_f(float x) { return x < 0.0f ? -x : x; }
 }  // namespace
 
 void Controller::push_event(uint8_t kind, uint8_t from, uint8_t to) {
-    if (n_pending_ >= kMaxEventsPerTick) {
-        ++events_dropped_;
-        return;
-    }
+    // A tick's output holds kMaxEventsPerTick; telemetry still carries the state and flags.
+    if (n_pending_ >= kMaxEventsPerTick) return;
     pending_[n_pending_++] = Event{time_ms_, kind, from, to, fault_flags_};
 }
 

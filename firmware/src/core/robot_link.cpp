@@ -147,15 +147,13 @@ void Robot::on_frame(const link::Frame& f) {
         send_nack(f.seq, f.msg_id, kNackNotConnected, kNoField);
         return;
     }
-    if (!proto::visit(f.msg_id, f.payload, f.len, Dispatch{this, f.seq}))
-        send_nack(f.seq, f.msg_id, kNackBadLength, kNoField);  // the parser checks lengths: not reached
+    // The parser delivers only known ids of the right length (it counts the
+    // others in rx_errors), so visit always decodes.
+    proto::visit(f.msg_id, f.payload, f.len, Dispatch{this, f.seq});
 }
 
-void Robot::on_message(uint16_t, const proto::Hello& m) {
-    if (m.schema_hash != proto::kSchemaHash) {  // not reached: the parser flags it foreign
-        send_info();
-        return;
-    }
+void Robot::on_message(uint16_t, const proto::Hello&) {
+    // Only a hello of this schema gets here: on_frame answered a foreign one.
     connected_ = true;
     ctrl_.set_watchdog_enabled(true);
     send_info();

@@ -316,11 +316,13 @@ class Client:
                 continue
             first, second = got
             if first == "nack":
+                # The firmware answers any hello with its info; a link hub
+                # (`pengu link serve`) of another schema nacks it instead.
                 nack = second
                 if nack.reason == g.NackReason.SCHEMA_MISMATCH:
                     raise SchemaMismatch(f"schema mismatch: this host has schema hash "
-                                         f"0x{codec.SCHEMA_HASH:08X}; the robot refused it and did "
-                                         f"not name its own (reflash the firmware from this checkout)")
+                                         f"0x{codec.SCHEMA_HASH:08X}; the link hub on {self.transport.name} "
+                                         f"refused it (start `pengu link serve` from this checkout)")
                 raise Nacked(describe_nack(nack, hello))
             info, err = first, second
             if err is not None:

@@ -15,11 +15,10 @@ shard or batch size), e.g. ``C6_mu0.1_leg100_hamp20_hoff30``.
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Iterator, Sequence
+from typing import Sequence
 
 from pengu.errors import InvalidValue
 
@@ -354,18 +353,3 @@ def load_grid_toml(path: str | Path, base: Grid | None = None) -> Grid:
         return Grid.from_dict(d)
     except InvalidValue as exc:
         raise InvalidValue(f"--grid {path}: {exc}") from exc
-
-
-def grid_hash(grid: Grid) -> str:
-    import hashlib
-
-    return hashlib.sha256(json.dumps(grid.to_dict(), sort_keys=True).encode()).hexdigest()[:16]
-
-
-def iter_chunks(seq: Sequence, size: int) -> Iterator[Sequence]:
-    for i in range(0, len(seq), size):
-        yield seq[i:i + size]
-
-
-def as_tuple(values: Iterable[float]) -> tuple[float, ...]:
-    return tuple(round(float(v), 9) for v in values)

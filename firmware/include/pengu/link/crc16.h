@@ -2,7 +2,7 @@
 //
 // poly 0x1021, init 0xFFFF, no input/output reflection, no final xor.
 // Check value: crc16("123456789") == 0x29B1 (the CRC catalogue, "CRC-16/IBM-3740",
-// alias CCITT-FALSE; tests/protocol/test_known_answers.py pins it).
+// alias CCITT-FALSE; tests/protocol/test_proto_known_answers.py pins it).
 // Nibble table: 32 bytes of flash, two lookups per byte; constexpr, no heap.
 #pragma once
 #include <cstddef>

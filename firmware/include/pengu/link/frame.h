@@ -269,14 +269,7 @@ public:
         return n;
     }
 
-    size_t write_raw(uint8_t msg_id, const uint8_t* payload, size_t len, uint8_t* out, size_t cap) {
-        const size_t n = encode_frame(msg_id, seq_, payload, len, out, cap, hash_);
-        if (n > 0) ++seq_;
-        return n;
-    }
-
     uint16_t next_seq() const { return seq_; }
-    void set_next_seq(uint16_t s) { seq_ = s; }
 
 private:
     uint32_t hash_;
