@@ -306,25 +306,13 @@ class Client:
         for _attempt in range(retries + 1):
             with self._cond:
                 self._infos.clear()
-            seq = self.send(hello, await_reply=True)
-            got = self._wait(lambda: self._infos.pop(0) if self._infos else
-                             (("nack", self._replies.pop(seq)) if seq in self._replies else None),
-                             timeout_s)
-            with self._cond:
-                self._pending.discard(seq)
+            # The firmware and the link hub answer every hello with info, never
+            # a nack; another schema's info raises SchemaMismatch here.
+            self.send(hello)
+            got = self._wait(lambda: self._infos.pop(0) if self._infos else None, timeout_s)
             if got is None:
                 continue
-            first, second = got
-            if first == "nack":
-                # The firmware answers any hello with its info; a link hub
-                # (`pengu link serve`) of another schema nacks it instead.
-                nack = second
-                if nack.reason == g.NackReason.SCHEMA_MISMATCH:
-                    raise SchemaMismatch(f"schema mismatch: this host has schema hash "
-                                         f"0x{codec.SCHEMA_HASH:08X}; the link hub on {self.transport.name} "
-                                         f"refused it (start `pengu link serve` from this checkout)")
-                raise Nacked(describe_nack(nack, hello))
-            info, err = first, second
+            info, err = got
             if err is not None:
                 raise err
             codec.check_peer(info)

@@ -174,15 +174,18 @@ class Hub:
                     self.peers.remove(peer)
 
     def _from_peer(self, peer: _Peer, frame) -> None:
+        if frame.msg_id == g.Hello.ID:
+            # Every hello gets the robot's info, as the firmware answers it: a
+            # client of another schema reads its frozen prefix (both hashes),
+            # where a nack's CRC, seeded with our hash, would fail for it.
+            peer.send(self._info(), self._lost)
+            return
         try:
             msg = codec.decode_frame(frame)
         except Exception:  # another schema or a bad payload: the robot would nack it
             peer.send(g.Nack(ack_seq=frame.seq, msg_id=frame.msg_id, reason=g.NackReason.SCHEMA_MISMATCH
                              if frame.msg_id in g.HANDSHAKE_IDS else g.NackReason.BAD_LENGTH,
                              field=255, value=float("nan")), self._lost)
-            return
-        if isinstance(msg, g.Hello):
-            peer.send(self._info(), self._lost)
             return
         try:
             codec.validate(msg)
