@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pengu.errors import SimError
+from pengu.errors import InvalidValue, SimError
 
 
 def use_offscreen_gl() -> None:
@@ -95,7 +95,7 @@ def render_video(model, qpos, out, fps: int = 30, control_rate_hz: float = 100.0
         if proc.returncode != 0:
             raise SimError(f"ffmpeg failed: {proc.stderr.decode(errors='replace').strip()}")
         return out
-    raise SimError(f"--video {out}: use a .mp4 or .gif file name")
+    raise InvalidValue(f"--video {out}: use a .mp4 or .gif file name")
 
 
 def close_gaps(on: np.ndarray, max_gap: int) -> np.ndarray:

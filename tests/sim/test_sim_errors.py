@@ -41,6 +41,19 @@ def test_sim_bad_input_is_one_line_and_exit_2(tmp_path, args, says):
     assert not (tmp_path / "o").exists(), "a refused sweep must not create its folder"
 
 
+@pytest.mark.parametrize("args, says", [
+    (["sim", "sweep", "--out", "empty", "--status"], "empty: no sweep here"),
+    (["sim", "report", "empty"], "empty: no _manifest.json; not a sweep folder"),
+    (["sim", "merge", "empty", "--out", "merged"], "empty: no _manifest.json; not a sweep folder"),
+], ids=lambda a: " ".join(a[1:3]) if isinstance(a, list) else None)
+def test_a_folder_that_is_no_sweep_is_bad_input(tmp_path, args, says):
+    (tmp_path / "empty").mkdir()
+    res = pengu(*args, cwd=tmp_path)
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == BAD and len(lines) == 1 and says in lines[0], (res.returncode, res.stderr)
+    assert not (tmp_path / "merged").exists()
+
+
 def test_library_bad_values_raise_invalid_value():
     from pengu_sim.bno055 import Bno055
     from pengu_sim.configs import Config, get_config

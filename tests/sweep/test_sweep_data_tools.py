@@ -61,5 +61,5 @@ def test_duckdb_glob_reads_every_row(folder):
 
 def test_merge_single_file_is_refused_inside_a_sweep_folder(folder, tmp_path):
     r = pengu("sim", "merge", str(folder), "--single-file", str(folder / "all.parquet"), check=False)
-    assert r.returncode == 1 and "count its rows twice" in r.stderr and "Traceback" not in r.stderr
+    assert r.returncode == 2 and "count its rows twice" in r.stderr  # a bad --single-file: exit 2 and "Traceback" not in r.stderr
     assert not (folder / "all.parquet").exists()

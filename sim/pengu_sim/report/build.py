@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pengu.errors import SimError
+from pengu.errors import InvalidValue, SimError
 
 from . import analysis, figures
 
@@ -76,11 +76,11 @@ def make_report(dirs: list[Path], out: Path | None = None, support: bool = True)
     dirs = [Path(d) for d in dirs]
     manifest = store.read_manifest(dirs[0])
     if manifest is None:
-        raise SimError(f"{dirs[0]}: no {store.MANIFEST}; not a sweep folder")
+        raise InvalidValue(f"{dirs[0]}: no {store.MANIFEST}; not a sweep folder")
     for d in dirs[1:]:
         m = store.read_manifest(d)
         if m is None or store.describe_mismatch(manifest, m):
-            raise SimError(f"{d} is not a shard of the same sweep as {dirs[0]}")
+            raise InvalidValue(f"{d} is not a shard of the same sweep as {dirs[0]}")
     # "_report": Parquet tools reading DIR as one table skip it
     out = Path(out) if out else dirs[0] / store.REPORT
     grid = Grid.from_dict(manifest["grid"])

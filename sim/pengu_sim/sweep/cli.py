@@ -211,7 +211,7 @@ def _skip_frac(spec, grid) -> float:
 
 
 def _status(out, shard, as_json: bool) -> None:
-    from pengu.errors import SimError
+    from pengu.errors import InvalidValue
 
     from . import store
     from .engine import folder_status
@@ -219,7 +219,7 @@ def _status(out, shard, as_json: bool) -> None:
 
     manifest = store.read_manifest(out)
     if manifest is None:
-        raise SimError(f"{out}: no sweep here (no {store.MANIFEST})")
+        raise InvalidValue(f"{out}: no sweep here (no {store.MANIFEST})")
     grid = Grid.from_dict(manifest["grid"])
     st = folder_status(out, grid)
     done = store.done_unit_ids(out)

@@ -19,7 +19,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from pengu.errors import SimError
+from pengu.errors import InvalidValue, SimError
 
 from . import evaluator as ev
 from .columns import COLUMNS, coerce
@@ -320,7 +320,7 @@ def make_backend(spec: SweepSpec, workers: int) -> _Backend:
     if spec.backend == "ray":
         return RayBackend(spec.evaluator, spec.address, spec.workers)
     if spec.backend != "local":
-        raise SimError(f"--backend {spec.backend!r}: choose local or ray")
+        raise InvalidValue(f"--backend {spec.backend!r}: choose local or ray")
     if workers == 1:
         return InlineBackend(spec.evaluator)
     return ProcessBackend(spec.evaluator, workers)
@@ -477,12 +477,12 @@ def merge(dirs: list[Path], out: Path, single_file: Path | None = None) -> dict:
     for d in dirs:
         m = store.read_manifest(d)
         if m is None:
-            raise SimError(f"{d}: no {store.MANIFEST}; not a sweep folder")
+            raise InvalidValue(f"{d}: no {store.MANIFEST}; not a sweep folder")
         manifests.append(m)
     for d, m in zip(dirs[1:], manifests[1:]):
         diffs = store.describe_mismatch(manifests[0], m)
         if diffs:
-            raise SimError(f"{d} and {dirs[0]} are different sweeps: " + "; ".join(diffs))
+            raise InvalidValue(f"{d} and {dirs[0]} are different sweeps: " + "; ".join(diffs))
     manifest = dict(manifests[0])
     grid = Grid.from_dict(manifest["grid"])
     if single_file is not None:
@@ -500,10 +500,10 @@ def _check_single_file(path: Path, folders: list[Path]) -> None:
             path.resolve().relative_to(d.resolve())
         except ValueError:
             continue
-        raise SimError(f"--single-file {path}: inside the sweep folder {d}, where Parquet tools would "
+        raise InvalidValue(f"--single-file {path}: inside the sweep folder {d}, where Parquet tools would "
                        "count its rows twice; put it outside")
     if path.suffix != ".parquet":
-        raise SimError(f"--single-file {path}: name a .parquet file")
+        raise InvalidValue(f"--single-file {path}: name a .parquet file")
 
 
 def _merge_locked(dirs, out: Path, grid: Grid, files: dict[str, Path], single_file) -> dict:
