@@ -101,13 +101,15 @@ def scan(port: str, bauds: tuple[int, ...], ids: str | None, as_json: bool) -> N
             {"id": f.id, "baud": f.baud, "model_number": f.model_number, "model": f.model,
              "firmware": f.firmware} for f in found]}))
         return
+    if not found:
+        from pengu.errors import ServoError
+
+        raise ServoError(f"no servo answered on {port} at {', '.join(map(str, bauds or dxl.SCAN_BAUDS))} baud "
+                         "(check the 12 V supply and the cable)")
     from rich.console import Console
     from rich.table import Table
 
     console = Console()
-    if not found:
-        console.print(f"no servo answered on {port} (check the 12 V supply and the cable)")
-        raise SystemExit(1)
     table = Table(title=f"servos on {port}")
     for col in ("id", "baud", "model", "firmware", "expected joint"):
         table.add_column(col)
