@@ -64,7 +64,7 @@ def serve(config: str, mu: float, plant: str, speed: float, port_file: str | Non
         output_file("--port-file", port_file)
     if view:
         if plant != "mujoco":
-            raise InvalidValue(f"--view needs --plant mujoco, not {plant}")
+            raise InvalidValue(f"--view needs the mujoco plant (--plant mujoco), not {plant}")
         if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY") and sys.platform.startswith("linux"):
             raise SimError("--view needs a display (DISPLAY is not set); run headless without --view")
     try:
