@@ -31,7 +31,12 @@ In one run, on the same model (one configuration and μ):
   exact (``analytic_skip_frac``, the criterion evaluated on every controller
   of the paper grid), the steps of a kept rollout are the mean over the
   early-exit sample's kept rows and ``--kept-sample`` more rollouts drawn
-  from the kept part of the paper grid.
+  from the kept part of the paper grid (those with the decided stop on, the
+  early-exit sample's as --simulate-all runs them); minus the steps the
+  shared settle does not simulate, counted exactly from the sweep's cut of
+  the paper grid into runner calls (``shared_settle_saving``). The stepping
+  rates and the same-motion ratio are measured without the shared settle, so
+  that every step counted was simulated.
 """
 from __future__ import annotations
 
@@ -43,16 +48,11 @@ import click
 
 from pengu.cli.checks import Number
 
-FULL_STEPS_DEFAULT = 15000
-
-
 def _full_steps() -> int:
-    try:
-        from pengu_sim.configs import ROLLOUT_S, SETTLE_S, TIMESTEP_S
+    """Physics steps of a whole trial (pengu_sim.schedule)."""
+    from pengu_sim.schedule import trial_schedule
 
-        return int(round((SETTLE_S + ROLLOUT_S) / TIMESTEP_S))
-    except ImportError:  # pragma: no cover
-        return FULL_STEPS_DEFAULT
+    return trial_schedule().full_steps
 
 
 def bare_rate(config: str, mu: float, nstep: int) -> dict:
@@ -108,10 +108,9 @@ def replay_rate(config: str, mu: float, n: int, seed: int) -> dict:
     import mujoco
     import numpy as np
 
-    from pengu import _shim
-    from pengu_sim.configs import SETTLE_S
     from pengu_sim.model import NEUTRAL_GOALS_RAD, build_model
     from pengu_sim.runner import rollout_batch
+    from pengu_sim.schedule import trial_schedule
 
     model = build_model(config, mu)
     inputs = {k: np.asarray(v) for k, v in sample_controllers(n, seed).items()}
@@ -121,14 +120,11 @@ def replay_rate(config: str, mu: float, n: int, seed: int) -> dict:
         recorders.append(_RecordingBatch(m))
         return recorders[-1]
 
-    rate = float(_shim.CONTROL_RATE_HZ)
-    rows = rollout_batch(config, mu, **inputs, controller_factory=factory, control_rate_hz=rate,
-                         chunk=n, model=model, record=True)
+    sched = trial_schedule(model)
+    rows = rollout_batch(config, mu, **inputs, controller_factory=factory, control_rate_hz=sched.control_rate_hz,
+                         chunk=n, model=model, record=True, share_settle=False)
     goals = np.stack(recorders[0].goals)                      # (ticks, n, 5)
-    dt = float(model.opt.timestep)
-    sub = max(1, int(round(1.0 / (rate * dt))))
-    k_settle = int(round(SETTLE_S / (sub * dt)))
-    k_start = max(0, k_settle - int(round(float(_shim.STAND_UP_S) / (sub * dt))))
+    sub, k_settle, k_start = sched.sub, sched.k_settle, sched.k_start
     lo, hi = model.actuator_ctrlrange[:, 0], model.actuator_ctrlrange[:, 1]
     steps = np.asarray(rows["sim_steps"], dtype=np.int64)
     data = mujoco.MjData(model)
@@ -168,8 +164,22 @@ def sample_controllers(n: int, seed: int) -> dict:
             for axis in ("f_hz", "hip_phase_deg", "leg_amp_deg", "hip_amp_deg", "hip_offset_deg")}
 
 
+def _runner_kwargs(evaluator: str, crit, **options) -> dict:
+    """Keyword arguments for the evaluator: its criteria, and the real runner's options."""
+    from pengu_sim.sweep import evaluator as ev
+
+    kw = {"criteria": crit} if crit is not None else {}
+    if evaluator == ev.REAL:
+        kw.update(options)
+    return kw
+
+
 def runner_rate(config: str, mu: float, n: int, seed: int, evaluator: str) -> dict:
-    """The sweep runner on n sampled controllers: simulated steps/s on one process."""
+    """The sweep runner on n sampled controllers: simulated steps/s on one process.
+
+    Without the shared settle, so that every step counted was simulated (the
+    replay does the same physics work); its saving is counted exactly apart.
+    """
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     import numpy as np
 
@@ -177,7 +187,7 @@ def runner_rate(config: str, mu: float, n: int, seed: int, evaluator: str) -> di
 
     fn = ev.resolve(evaluator)
     crit = ev.make_criteria(evaluator)
-    kw = {"criteria": crit} if crit is not None else {}
+    kw = _runner_kwargs(evaluator, crit, share_settle=False)
     warm = sample_controllers(1, seed + 1000)
     fn(config, mu, **{k: np.asarray(v) for k, v in warm.items()}, **kw)  # warm-up (model build, caches)
     inputs = sample_controllers(n, seed)
@@ -226,7 +236,7 @@ def kept_sample(n: int, seed: int, evaluator: str) -> dict:
 
     fn = ev.resolve(evaluator)
     crit = ev.make_criteria(evaluator)
-    kw = {"criteria": crit} if crit is not None else {}
+    kw = _runner_kwargs(evaluator, crit, early_stop=True)
     axes = ("f_hz", "hip_phase_deg", "leg_amp_deg", "hip_amp_deg", "hip_offset_deg")
     mesh = np.meshgrid(*[np.asarray(getattr(PAPER, a), float) for a in axes], indexing="ij")
     grid = {a: m.ravel() for a, m in zip(axes, mesh)}
@@ -249,7 +259,9 @@ def kept_sample(n: int, seed: int, evaluator: str) -> dict:
 
 def early_exit_sample(n: int, seed: int, evaluator: str) -> dict:
     """Simulated steps of n rollouts drawn from the whole paper grid (every
-    configuration and μ too): the early-exit saving of `paper`."""
+    configuration and μ too): the early-exit saving of `paper`. Run as
+    --simulate-all runs them (no decided stop), so its kept rows can only
+    overstate a kept rollout's cost with the shortcuts."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     import numpy as np
 
@@ -258,7 +270,7 @@ def early_exit_sample(n: int, seed: int, evaluator: str) -> dict:
 
     fn = ev.resolve(evaluator)
     crit = ev.make_criteria(evaluator)
-    kw = {"criteria": crit} if crit is not None else {}
+    kw = _runner_kwargs(evaluator, crit, early_stop=False)
     rng = np.random.default_rng(seed + 7919)
     cfg = rng.choice(np.array(PAPER.configs), size=n)
     mus = rng.choice(np.array(PAPER.mu), size=n)
@@ -277,6 +289,44 @@ def early_exit_sample(n: int, seed: int, evaluator: str) -> dict:
     return {"rollouts": n, "steps": steps, "fell": fell, "kept_rollouts": int(kept.sum()), "kept_steps": kept_steps}
 
 
+def shared_settle_saving(evaluator: str, batch: int) -> dict:
+    """Physics steps of the paper grid the shared settle does not simulate, exactly.
+
+    The sweep cuts each plane into runner calls of ``batch`` rows
+    (pengu_sim.sweep.engine) and simulates a call's kept rows together; the
+    first ``shared_ticks`` of the settle are simulated once per call instead of
+    once per kept row. Which rows are kept depends on f, phase and the
+    amplitudes only, so one configuration and μ stand for all of them.
+    """
+    import numpy as np
+
+    from pengu_sim.schedule import trial_schedule
+    from pengu_sim.sweep import evaluator as ev
+    from pengu_sim.sweep import shortcuts
+    from pengu_sim.sweep.grid import PAPER, split_batches
+
+    crit = ev.make_criteria(evaluator)
+    on = shortcuts.active(evaluator, ev.criteria_to_dict(crit), simulate_all=False)
+    sched = trial_schedule()
+    if shortcuts.SHARED_SETTLE not in on:
+        return {"saved_steps": 0, "calls": 0, "shared_steps_per_call": 0}
+    c0, mu0 = PAPER.configs[0], PAPER.mu[0]
+    saved_rollouts = calls = 0
+    for u in PAPER.units():
+        if u.config != c0 or u.mu != mu0:
+            continue
+        inputs = {k: np.asarray(v, float) for k, v in u.inputs(PAPER).items()}
+        skip = _velocity_skip(evaluator, crit, inputs)
+        kept = np.ones(PAPER.plane_size, bool) if skip is None else ~skip
+        for a, b in split_batches(PAPER.plane_size, batch):
+            m = int(kept[a:b].sum())
+            calls += m > 0
+            saved_rollouts += max(m - 1, 0)
+    per = sched.shared_ticks * sched.sub
+    groups = len(PAPER.configs) * len(PAPER.mu)
+    return {"saved_steps": saved_rollouts * per * groups, "calls": calls * groups, "shared_steps_per_call": per}
+
+
 def _parallel(fn, args_list: list[tuple]) -> list[dict]:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
@@ -291,9 +341,9 @@ def _best(results: list[dict]) -> dict:
 
 
 def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, evaluator: str,
-              seed: int = 1, repeat: int = 3, exit_sample: int = 48, kept: int = 48) -> dict:
+              seed: int = 1, repeat: int = 3, exit_sample: int = 48, kept: int = 96) -> dict:
     from pengu_sim.sweep import evaluator as ev
-    from pengu_sim.sweep.engine import n_workers
+    from pengu_sim.sweep.engine import DEFAULT_BATCH, n_workers
     from pengu_sim.sweep.grid import PAPER
 
     w = n_workers(workers)
@@ -355,7 +405,9 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
         ks = _parallel(kept_sample, [(kept, seed, evaluator)])[0]
         kept_n, kept_steps, kept_fell = kept_n + ks["rollouts"], kept_steps + ks["steps"], ks["fell"]
     kept_mean = kept_steps / kept_n if kept_n else steps / rollouts
-    paper_steps_short = PAPER.n_rollouts * (1.0 - skip_frac) * kept_mean
+    paper_steps_velocity = PAPER.n_rollouts * (1.0 - skip_frac) * kept_mean
+    shared = shared_settle_saving(evaluator, DEFAULT_BATCH)
+    paper_steps_short = paper_steps_velocity - shared["saved_steps"]
     return {
         "config": config, "mu": mu, "evaluator": evaluator, "cores": w,
         "full_steps_per_rollout": full,
@@ -391,6 +443,9 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
         "kept_steps_per_rollout": round(kept_mean, 1),
         "paper_cpu_hours_full": round(paper_steps / per_cpu / 3600, 1),
         "paper_cpu_hours_shortcuts": round(paper_steps_short / per_cpu / 3600, 1),
+        "paper_cpu_hours_velocity_shortcut_only": round(paper_steps_velocity / per_cpu / 3600, 1),
+        "shared_settle_saved_steps": shared["saved_steps"],
+        "shared_settle_saving_frac": round(shared["saved_steps"] / paper_steps_velocity, 4) if paper_steps_velocity else 0.0,
         "paper_wall_hours_on_this_machine_shortcuts": round(paper_steps_short / run_w_total / 3600, 1),
         "paper_wall_hours_on_this_machine": round(paper_steps / run_w_total / 3600, 1),
         "scaling_curve": curve,
@@ -420,7 +475,7 @@ CONFIG_CHOICES = ["C1", "C2", "C3", "C4", "C5", "C6"]
 @click.option("--exit-sample", type=click.IntRange(0, 100_000), default=48, show_default=True,
               help="Rollouts drawn from the whole paper grid (all configs and μ) for the early-exit saving; "
                    "0 = use the rate sample.")
-@click.option("--kept-sample", type=click.IntRange(0, 100_000), default=48, show_default=True,
+@click.option("--kept-sample", type=click.IntRange(0, 100_000), default=96, show_default=True,
               help="Rollouts drawn from the part of the paper grid the velocity shortcut keeps (all configs "
                    "and μ), with the early-exit sample's kept rows, for the CPU-hours with the shortcut; "
                    "0 = those rows alone.")
@@ -471,7 +526,9 @@ def bench(config, mu, n, bare_steps, workers, seed, exit_sample, kept_sample, re
             f"({r['paper_cpu_hours_without_early_exit']:,.0f} without early exit), "
             f"≈ {r['paper_wall_hours_on_this_machine']:,.0f} h on this machine")
     c.print(f"with the sweep's shortcut ({100 * r['analytic_skip_frac']:.1f} % of the paper grid fails the velocity "
-            f"criterion from its parameters alone, exact): ≈ {r['paper_cpu_hours_shortcuts']:,.1f} CPU-hours "
+            f"criterion from its parameters alone, exact; the shared settle removes "
+            f"{100 * r['shared_settle_saving_frac']:.1f} % of the rest, exact): "
+            f"≈ {r['paper_cpu_hours_shortcuts']:,.1f} CPU-hours "
             f"({r['paper_cpu_hours_full']:,.1f} with --simulate-all), "
             f"≈ {r['paper_wall_hours_on_this_machine_shortcuts']:,.1f} h on this machine; kept rollouts "
             f"{r['kept_steps_per_rollout']:,.0f} steps each ({r['sample_kept_rollouts']} kept in the sample)")

@@ -139,6 +139,11 @@ class Bno055Batch:
         slots = (step0 + np.arange(m)) % self.size
         self.buf[ids[:, None], slots[None, :]] = samples
 
+    def fork(self, src: int, dst: np.ndarray) -> None:
+        """Copy robot src's pushed samples into robots dst (their physics was the same)."""
+        self.buf[dst] = self.buf[src]
+        self.first[dst] = self.first[src]
+
     def read(self, step_now: int, ids: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(quat (k, 4), gyro (k, 3)) the firmware reads at physics step step_now (k = len(ids))."""
         from pengu_sim.sensors import hash_normal

@@ -62,6 +62,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from pengu_sim.sweep.columns import GAIT_CHECK_COLUMNS as _REGISTERED
+
 #: per-foot contact-force sensors (contact, data="force", reduce="netforce": world-frame net force on the foot)
 FORCE_SENSORS = ("foot_l_force", "foot_r_force")
 #: a foot "carries most of the load" at this share of the total normal force or more
@@ -69,11 +71,7 @@ SINGLE_LOAD_SHARE = 0.8
 #: ... of a total normal force of at least this fraction of the robot's weight (not an impact or a hop)
 MIN_LOAD_FRAC = 0.3
 
-GAIT_CHECK_COLUMNS = (
-    "clear_l_max_m", "clear_r_max_m", "clear_med_m", "contact_changes_per_stride", "torso_roll_rms_deg",
-    "single_load_frac", "lean_loaded_frac", "torso_pitch_range_deg", "loop_violation_max_m",
-    "penetration_max_m", "vel_clip_frac", "torso_clamp_frac",
-)
+GAIT_CHECK_COLUMNS = tuple(_REGISTERED)   # names and types: pengu_sim.sweep.columns
 
 
 def lowest_point(kind: str, size: np.ndarray, pos: np.ndarray, mat: np.ndarray) -> np.ndarray:

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from pengu_sim.trace import PlanarTrace
+
 VEL_LIMIT_DEG_S = 354.0   # XM430 commanded velocity limit (docs/DESIGN.md §1)
 F_MAX_HZ = 4.0            # stride frequencies up to this give batch-independent stride sums
 
@@ -47,21 +49,22 @@ def analytic_vel_ok_frac(f_hz, leg_amp_deg, hip_amp_deg, hip_phase_deg, *, scale
 def trace_metrics(tr, roll_tr, k_m0, k_end, f, dtc, n_w):
     """Trace-based metrics, vectorised over the rollouts.
 
-    tr: (n, n_w + 1, 10) control-rate samples of [com_xy, torso_com_xy,
-    torso_xaxis_xy, foot_l_xy, foot_r_xy]; roll_tr: (n, n_w + 1) torso world
+    tr: the control-rate planar trace (a pengu_sim.trace.PlanarTrace, or its
+    (n, n_w + 1, 10) array); roll_tr: (n, n_w + 1) torso world
     roll; k_m0: first window sample; k_end: (n,) last valid sample (fall);
     f: (n,) stride frequency; dtc: control period. Definitions in
     pengu_sim.runner's module doc.
     """
-    n = tr.shape[0]
+    tr = tr if isinstance(tr, PlanarTrace) else PlanarTrace(tr)
+    n = tr.n
     idx = np.arange(n_w + 1)[None, :]
     valid = (idx >= k_m0) & (idx <= k_end[:, None])           # samples in the window
     has = k_end > k_m0
     last = np.clip(k_end, 0, n_w)
     rows_i = np.arange(n)
-    com = tr[:, :, 0:2]
-    tcom = tr[:, :, 2:4]
-    hx = tr[:, :, 4:6]
+    com = tr.com_xy
+    tcom = tr.torso_com_xy
+    hx = tr.heading_xy
     hnorm = np.linalg.norm(hx, axis=2, keepdims=True)
     h = hx / np.where(hnorm > 1e-9, hnorm, 1.0)
     dur = np.maximum(last - k_m0, 1) * dtc
@@ -136,7 +139,7 @@ def trace_metrics(tr, roll_tr, k_m0, k_end, f, dtc, n_w):
         cnt = sv.sum(axis=1)
         return np.where(cnt > 0, np.where(sv, s, 0.0).sum(axis=1) / np.maximum(cnt, 1), np.nan)
 
-    foot = 0.5 * (side_speed(tr[:, :, 6:8]) + side_speed(tr[:, :, 8:10]))
+    foot = 0.5 * (side_speed(tr.foot_xy("l")) + side_speed(tr.foot_xy("r")))
     comside = side_speed(com)
     roll_hi = np.where(valid, roll_tr, -np.inf).max(axis=1)
     roll_lo = np.where(valid, roll_tr, np.inf).min(axis=1)

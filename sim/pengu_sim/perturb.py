@@ -53,9 +53,11 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from pengu_sim.sweep.columns import PERTURB_COLUMNS as _REGISTERED
+
 PERTURB_MODES = ("gait_start", "reset", "off")
 _SALT = 0x9E27B
-PERTURB_COLUMNS = ("perturb_roll_deg", "perturb_pitch_deg", "perturb_yaw_deg", "perturb_com_lateral_m")
+PERTURB_COLUMNS = tuple(_REGISTERED)   # names and types: pengu_sim.sweep.columns
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,17 @@ firmware reads the IMU as the BNO055 delivers it (pengu_sim.bno055, fed with
 every 1 ms physics step), and each rollout gets a seeded initial-pose
 perturbation at the gait start (pengu_sim.perturb).
 
+Exact shortcuts (pengu_sim.sweep.shortcuts; both on by default, both off with
+the sweep's --simulate-all): ``share_settle`` simulates the settle up to the
+firmware's start once per chunk (rollout 0) and forks its state into the
+others (pengu_sim.schedule: ``shared_ticks``; every column identical);
+``early_stop`` ends a rollout as soon as its success is decided false — a
+flight longer than ``DECIDED_FLIGHT_S`` (the longest flight rule a report
+uses, so the flight-rule table stays exact) or a heading that has turned
+through more than half a circle (+0.01 rad) inside the metric window (the
+heading error then reaches 90 deg whatever the direction of travel turns out
+to be); ``decided_at_s`` records when (a fall's time for falls).
+
 A rollout that falls leaves the batch at once. Metrics are accumulated with
 numpy over the batch (online for contacts, from control-rate traces for the
 rest; the gait check of pengu_sim.gait_check from MuJoCo's kinematics and
@@ -82,9 +93,12 @@ import numpy as np
 
 from pengu_sim.bno055 import Bno055
 from pengu_sim.configs import ROLLOUT_S, SETTLE_S, get_config
-from pengu_sim.gait_check import GAIT_CHECK_COLUMNS, GaitProbe, gait_check_metrics
-from pengu_sim.metrics import VEL_LIMIT_DEG_S, analytic_vel_ok_frac, support_fractions, trace_metrics
+from pengu_sim.gait_check import GaitProbe, gait_check_metrics
+from pengu_sim.metrics import VEL_LIMIT_DEG_S, analytic_vel_ok_frac, support_fractions, trace_metrics, wrap_pi
 from pengu_sim.perturb import PERTURB_COLUMNS, PERTURB_MODES, PosePerturbation
+from pengu_sim.schedule import TickSchedule
+from pengu_sim.sweep.columns import EXTRA_COLUMNS as REGISTERED_EXTRA, RUNNER_COLUMNS
+from pengu_sim.trace import PlanarTrace
 
 VELOCITY_READINGS = ("peak_to_peak", "literal", "hips_only", "simulated", "firmware")
 
@@ -95,6 +109,12 @@ TORSO_AMP_DEG = 4.0
 TORSO_PHASE_DEG = -60.0
 RAMP_S = 1.0
 CHUNK = 256
+#: early_stop ends a rollout whose flight is longer than this: the longest
+#: flight rule any report needs (pengu_sim.report.analysis.FLIGHT_THRESHOLDS_S)
+DECIDED_FLIGHT_S = 0.1
+#: the MjData fields of mjSTATE_INTEGRATION (the batch's state rows), for the shared settle's fork
+STATE_FIELDS = ("time", "qpos", "qvel", "act", "history", "qacc_warmstart", "ctrl", "qfrc_applied",
+                "xfrc_applied", "eq_active", "mocap_pos", "mocap_quat", "userdata", "plugin_state", "plastic")
 IMU_MODELS = ("bno055", "ideal")
 #: the trial conditions' parameters (recorded with every sweep: ``rollout_conditions``)
 BNO055 = Bno055()
@@ -161,17 +181,9 @@ class Criteria:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
-COLUMNS = (
-    "config", "gait", "com_ratio", "mu", "f_hz", "hip_phase_deg", "leg_amp_deg", "hip_amp_deg",
-    "hip_offset_deg", "fell", "fall_time_s", "fwd_speed_m_s", "heading_err_max_deg", "vel_ok_frac",
-    "flight", "success", "duty_factor", "double_support_frac", "single_support_frac",
-    "com_lateral_amp_m", "torso_lateral_amp_m", "foot_sideways_speed_m_s", "sim_steps",
-)
-EXTRA_COLUMNS = (
-    "max_flight_s", "flight_frac", "duty_factor_raw", "single_support_frac_raw", "max_swing_s", "com_sideways_speed_m_s", "vel_ok_frac_peak_to_peak",
-    "vel_ok_frac_literal", "vel_ok_frac_simulated", "vel_ok_frac_firmware", "net_displacement_m", "torso_roll_amp_deg",
-    "nack", "sim_warning", "fault_flags",
-) + GAIT_CHECK_COLUMNS + PERTURB_COLUMNS
+#: the columns rollout_batch returns, in order (pengu_sim.sweep.columns is their registry)
+COLUMNS = tuple(RUNNER_COLUMNS)
+EXTRA_COLUMNS = tuple(REGISTERED_EXTRA)
 
 
 def build_rollout_model(config, mu: float, **kwargs):
@@ -226,7 +238,8 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
                   rollout_s: float = ROLLOUT_S, settle_s: float = SETTLE_S, record: bool = False,
                   controller_factory: Callable | None = None, control_rate_hz: float | None = None,
                   model=None, imu_model: Bno055 | None = None,
-                  perturbation: PosePerturbation | None = None) -> dict[str, np.ndarray]:
+                  perturbation: PosePerturbation | None = None, share_settle: bool = True,
+                  early_stop: bool = True) -> dict[str, np.ndarray]:
     """Run one rollout per entry of the 1-D parameter arrays (degrees, Hz); see module doc.
 
     Returns the docs/DESIGN.md §4 columns (all but ``robust``) plus EXTRA_COLUMNS, row i
@@ -238,6 +251,11 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
     (default BNO055 / POSE_PERTURBATION).
     record=True adds "trace" (a dict of per-tick arrays, for plots and videos).
     controller_factory(n) -> a ControllerBatch-like object (default: the shim).
+    share_settle: simulate the part of the settle before the firmware starts
+      once per chunk and fork it (every column identical to share_settle=False).
+    early_stop: end a rollout as soon as its success is decided false (a fall
+      always ends it; with early_stop also a flight or a turn, see the module
+      doc); success and robust are the same either way.
     """
     cfg = get_config(config)
     criteria = criteria or Criteria()
@@ -256,10 +274,11 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
     parts = []
     for s in range(0, n, max(1, chunk)):
         sl = slice(s, min(n, s + chunk))
+        sched = TickSchedule.of(float(model.opt.timestep), rate, settle_s, rollout_s, _stand_up_s())
         parts.append(_run_chunk(model, cfg, [a[sl] for a in arrays], torso_amp[sl], torso_phase[sl],
-                                ramp_s, criteria, nthread, noise, seed, rollout_s, settle_s, record,
-                                factory, rate, _stand_up_s(), imu_model or BNO055,
-                                perturbation or POSE_PERTURBATION))
+                                ramp_s, criteria, nthread, noise, seed, sched, record,
+                                factory, imu_model or BNO055, perturbation or POSE_PERTURBATION,
+                                share_settle, early_stop))
     out: dict[str, np.ndarray] = {}
     for key in parts[0]:
         if key == "trace":
@@ -274,8 +293,21 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
     return {k: out[k] for k in order}
 
 
+def _fork_state(bt, model, src: int, dst: np.ndarray) -> None:
+    """Copy simulation src's whole integration state (mjSTATE_INTEGRATION) into dst."""
+    import mujoco
+
+    size = 0
+    for name in STATE_FIELDS:
+        a = bt.bind(name)
+        a[dst] = a[src]
+        size += a[src].size
+    # every component of the state, or the fork would not be exact
+    assert size == mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_INTEGRATION), size
+
+
 def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria, nthread, noise, seed,
-               rollout_s, settle_s, record, factory, rate, stand_up_s, imu_model, perturbation):
+               sched: TickSchedule, record, factory, imu_model, perturbation, share_settle, early_stop):
     from mujoco import batch as mjbatch
 
     from pengu_sim import perturb
@@ -284,11 +316,8 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
 
     f, ph, la, ha, ho = arrays
     n = f.shape[0]
-    dt = float(model.opt.timestep)
-    sub = max(1, int(round(1.0 / (rate * dt))))
-    dtc = sub * dt
-    k_settle = int(round(settle_s / dtc))
-    n_w = int(round(rollout_s / dtc))              # control ticks of the rollout
+    dt, sub, dtc = sched.dt_s, sched.sub, sched.dtc_s
+    k_settle, n_w, k_start = sched.k_settle, sched.n_w, sched.k_start
     k_m0 = int(round(cr.warmup_s / dtc))           # first metric tick (window index)
     lay = SensorLayout(model)
 
@@ -346,7 +375,8 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
     torso_lim = min(abs(lo[0]), abs(hi[0])) - 1e-4
     contact_tr = np.zeros((n, n_w * sub, 2), dtype=bool)   # every 1 ms substep of the rollout
     # control-rate traces over the rollout (index = tick - k_settle; entry j = state after tick j)
-    tr = np.zeros((n, n_w + 1, 10), dtype=np.float64)
+    planar = PlanarTrace.zeros(n, n_w + 1)
+    tr = planar.data
     roll_tr = np.zeros((n, n_w + 1), dtype=np.float32)
     # gait-check traces (pengu_sim.gait_check), same indexing
     pitch_tr = np.zeros((n, n_w + 1), dtype=np.float32)
@@ -358,9 +388,7 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
         goal_tr = np.zeros((n, n_w + 1, 5), dtype=f32)
         pos_tr = np.zeros((n, n_w + 1, 5), dtype=f32)
         qpos_tr = np.zeros((n, n_w + 1, model.nq), dtype=np.float64)
-    tr_cols = np.array([lay.com, lay.com + 1, lay.torso_com, lay.torso_com + 1, lay.torso_xaxis,
-                        lay.torso_xaxis + 1, lay.foot_l_pos, lay.foot_l_pos + 1, lay.foot_r_pos,
-                        lay.foot_r_pos + 1])
+    tr_cols = PlanarTrace.sensor_columns(lay)
 
     def snapshot(j, ids):
         tr[ids, j] = sd[np.ix_(ids, tr_cols)]
@@ -393,15 +421,38 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
             alive[di] = False
             k_end[di] = end_index
 
+    def end_decided(di, j, t_end):
+        """End rollouts di, whose success is decided false (not a fall), after window sample j."""
+        clip_end[di] = np.asarray(ctl.vel_clip_count, dtype=np.float64)[di]
+        decided_at[di] = t_end
+        alive[di] = False
+        k_end[di] = j
+
+    # Settle once, fork many: until the firmware starts (tick k_start) every
+    # rollout of the chunk holds the neutral pose on one model, so their
+    # physics is the same bit for bit: rollout 0 simulates it and its state
+    # (and its IMU's history) is copied into the others at k_start. Not with a
+    # perturbation at the reset, which makes every settle different.
+    shared = share_settle and n > 1 and k_start > 0 and not (pert is not None and cr.perturb == "reset")
+    decided_at = np.full(n, np.nan)
+    psi_un = np.zeros(n); psi_lo = np.zeros(n); psi_hi = np.zeros(n)   # unwrapped heading over the window
+    turn_limit = math.pi + 0.01       # a turn through more than half a circle (module doc)
+    flight_limit = max(cr.min_flight_s, DECIDED_FLIGHT_S)
     # The firmware is started stand_up_s before the end of the settle: it moves
     # from the present (neutral) pose to its standing pose (hips at the hip
     # offset) and enters WALKING exactly at the gait start, t = settle_s.
-    k_start = max(0, k_settle - int(round(stand_up_s / dtc)))
     started = False
-    n_ticks = k_settle + n_w
-    for k in range(n_ticks):
+    for k in range(sched.n_ticks):
         t = k * dtc
-        ids = np.flatnonzero(alive)
+        if shared and (k == k_start or not alive[0]):
+            rest = np.arange(1, n)
+            _fork_state(bt, model, 0, rest)
+            sd[rest] = sd[0]
+            sensors.fork(0, rest)
+            for a in (alive, fell, sim_warning, fall_time, k_end, steps):
+                a[rest] = a[0]
+            shared = False
+        ids = np.flatnonzero(alive[:1] if shared else alive)
         if ids.size == 0:
             break
         if k == k_settle:
@@ -466,8 +517,21 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
         contact_tr[ids, j * sub:(j + 1) * sub, 1] = crr
         snapshot(j + 1, ids)
         check_fall(rec, ids, warn_after > warn_before, t, j + 1)
+        if early_stop and j + 1 >= k_m0:
+            ids = ids[alive[ids]]
+            hxy = tr[ids, j + 1, 4:6]
+            psi = np.arctan2(hxy[:, 1], hxy[:, 0])
+            if j + 1 == k_m0:
+                psi_un[ids] = psi_lo[ids] = psi_hi[ids] = psi
+                continue
+            psi_un[ids] += wrap_pi(psi - wrap_pi(psi_un[ids]))
+            psi_lo[ids] = np.minimum(psi_lo[ids], psi_un[ids])
+            psi_hi[ids] = np.maximum(psi_hi[ids], psi_un[ids])
+            done = (psi_hi[ids] - psi_lo[ids] > turn_limit) | (maxrun[ids] * dt > flight_limit + 1e-12)
+            if done.any():
+                end_decided(ids[done], j + 1, (k + 1) * dtc)
 
-    rows = trace_metrics(tr, roll_tr, k_m0, k_end, f, dtc, n_w)
+    rows = trace_metrics(planar, roll_tr, k_m0, k_end, f, dtc, n_w)
     clip1 = np.where(np.isnan(clip_end), np.asarray(ctl.vel_clip_count, dtype=np.float64), clip_end)
     clip_ticks = clip1 - (clip0 if clip0 is not None else clip1)
     fw_ok = 1.0 - np.clip(clip_ticks / np.maximum(k_end - k_m0, 1), 0, 1)
@@ -520,11 +584,11 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
         vel_ok_frac_literal=lit, vel_ok_frac_simulated=simv, vel_ok_frac_firmware=fw_ok,
         net_displacement_m=rows["net_displacement_m"], torso_roll_amp_deg=rows["torso_roll_amp_deg"],
         nack=nack, sim_warning=sim_warning, fault_flags=fault, **gait, **perturb_cols,
+        decided_at_s=np.where(fell, fall_time, decided_at),
     )
     if record:
-        out["trace"] = dict(t_s=np.broadcast_to(settle_s + np.arange(n_w + 1) * dtc, (n, n_w + 1)).copy(),
-                            com_xy=tr[:, :, 0:2], torso_com_xy=tr[:, :, 2:4], heading_xy=tr[:, :, 4:6],
-                            foot_l_xy=tr[:, :, 6:8], foot_r_xy=tr[:, :, 8:10], torso_roll_rad=roll_tr,
+        out["trace"] = dict(t_s=np.broadcast_to(k_settle * dtc + np.arange(n_w + 1) * dtc, (n, n_w + 1)).copy(),
+                            **planar.as_dict(), torso_roll_rad=roll_tr,
                             goal_rad=goal_tr, pos_rad=pos_tr, qpos=qpos_tr, contact=contact_tr,
                             clear_m=clear_tr, load_share_r=share_tr, torso_pitch_rad=pitch_tr,
                             k_end=k_end.copy(), contact_dt_s=np.full(n, dt))

@@ -224,6 +224,13 @@ class BatchSensors:
         if self.bno is not None:
             self.bno.push(rec[:, :, self._imu_cols], step0, ids)
 
+    def fork(self, src: int, dst: np.ndarray) -> None:
+        """Give robots dst robot src's history (the runner's shared settle; before any read)."""
+        if self._hist:
+            raise RuntimeError("BatchSensors.fork after a read: the readings' latency history would differ")
+        if self.bno is not None:
+            self.bno.fork(src, dst)
+
     def read(self, sd: np.ndarray, tick: int, step: int | None = None):
         nz = self.noise
         if self.bno is not None:

@@ -81,9 +81,17 @@ def test_bench_prints_the_ratio_with_the_real_runner():
     # the shortcut's figures: the exact skipped share, 3 kept rollouts, CPU-hours from them
     assert b["analytic_skip_frac"] == round(1 - 39 / 221, 6) and b["sample_kept_rollouts"] == 3
     assert b["paper_cpu_hours_full"] == b["paper_cpu_hours"]
-    expect = (b["paper_rollouts"] * (39 / 221) * b["kept_steps_per_rollout"]
-              / b["runner_steps_per_cpu_s_per_core"] / 3600)
-    assert abs(b["paper_cpu_hours_shortcuts"] - expect) <= 0.06 + 1e-3 * expect
+    kept_steps = b["paper_rollouts"] * (39 / 221) * b["kept_steps_per_rollout"]
+    expect = kept_steps / b["runner_steps_per_cpu_s_per_core"] / 3600
+    assert abs(b["paper_cpu_hours_velocity_shortcut_only"] - expect) <= 0.06 + 1e-3 * expect
+    # the shared settle: the first 1 s of the settle (1000 steps) once per runner call of kept rows
+    # instead of once per kept row; the paper grid's 5,728,320 rows make 9,360 planes of 612 rows,
+    # cut into 5 calls each, and every call of a plane with kept rows keeps at least one
+    saved = b["shared_settle_saved_steps"]
+    kept_rows = round(b["paper_rollouts"] * 39 / 221)
+    assert (kept_rows - 5 * 9360) * 1000 <= saved < kept_rows * 1000
+    expect_all = (kept_steps - saved) / b["runner_steps_per_cpu_s_per_core"] / 3600
+    assert abs(b["paper_cpu_hours_shortcuts"] - expect_all) <= 0.06 + 1e-3 * expect_all
     assert 0.05 < b["runner_over_bare"] < 5 and b["paper_cpu_hours"] > 0
     # the same-motion baseline replays the runner's own goals: the very same trajectories
     assert 0.05 < b["runner_over_bare_same_motion"] < 5

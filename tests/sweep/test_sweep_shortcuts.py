@@ -1,8 +1,9 @@
-"""The velocity shortcut changes no result: success, robust and the successful rows' metrics.
+"""The sweep's shortcuts change no result: success, robust and the successful rows' metrics.
 
 A small real grid across the velocity boundary (A_leg 70 deg: the peak-to-peak
-reading passes up to f ~ 1.74 Hz), swept with the shortcut (the default) and
-with --simulate-all.
+reading passes up to f ~ 1.74 Hz), swept with the shortcuts (the default: the
+velocity criterion, the decided stop and the shared settle) and with
+--simulate-all.
 """
 from __future__ import annotations
 
@@ -40,7 +41,7 @@ def _bits(a: np.ndarray) -> np.ndarray:
 def test_shortcut_skips_exactly_the_analytic_velocity_failures(both):
     _, s, rows = both["short"]
     _, s_full, full = both["full"]
-    assert s["shortcuts"] == ["velocity_criterion"] and s_full["shortcuts"] == []
+    assert s["shortcuts"] == ["shared_settle", "decided_stop", "velocity_criterion"] and s_full["shortcuts"] == []
     skipped = ~rows["simulated"]
     assert 0 < skipped.sum() < N, "the grid must straddle the velocity boundary"
     assert s["rollouts_skipped"] == skipped.sum() and s_full["rollouts_skipped"] == 0
@@ -64,10 +65,16 @@ def test_success_robust_and_successful_metrics_identical(both):
     assert np.array_equal(rows["robust"], full["robust"])
     ok = full["success"]
     sim = rows["simulated"]
+    # a row the decided stop ended has failed in the full run, on the reason it was stopped for
+    stopped = sim & np.isfinite(rows["decided_at_s"]) & ~rows["fell"]
+    assert not full["success"][stopped].any()
+    assert ((full["heading_err_max_deg"][stopped] >= 90) | full["flight"][stopped]).all()
+    assert np.isnan(full["decided_at_s"][~full["fell"]]).all()   # --simulate-all stops only on falls
+    same = sim & ~stopped
     for name in full:
         if name in ("simulated", "skip_reason"):
             continue
-        a, b = rows[name][sim], full[name][sim]  # every simulated row, successful or not
+        a, b = rows[name][same], full[name][same]  # every other simulated row, successful or not
         if a.dtype.kind == "f":
             assert np.array_equal(_bits(a), _bits(b)), name
         else:
@@ -94,10 +101,10 @@ def test_report_names_the_shortcut_and_counts_no_skipped_row_as_a_fall(both, tmp
     out, _, rows = both["short"]
     pengu("sim", "report", str(out), "--out", str(tmp_path / "rep"))
     md = (tmp_path / "rep" / "report.md").read_text()
-    assert "- shortcuts: velocity_criterion" in md and "not simulated %" in md
+    assert "- shortcuts: shared_settle, decided_stop, velocity_criterion" in md and "not simulated %" in md
     full_md_dir = tmp_path / "rep_full"
     pengu("sim", "report", str(both["full"][0]), "--out", str(full_md_dir))
-    assert "- shortcuts: none (every row simulated, --simulate-all)" in (full_md_dir / "report.md").read_text()
+    assert "- shortcuts: none (every row simulated in full, --simulate-all)" in (full_md_dir / "report.md").read_text()
     for r in analysis.summarize(rows, {}):
         m = rows["config"] == r["config"]
         sim = m & rows["simulated"]

@@ -203,13 +203,26 @@ def gait_check_section(gait: list[dict] | None) -> list[str]:
 
 
 def _shortcuts_line(manifest: dict, summary: list[dict]) -> str:
+    from pengu_sim.sweep import shortcuts as sc
+
     on = manifest.get("shortcuts") or []
     skipped = sum(r["controllers"] - r["simulated"] for r in summary)
     if not on:
-        return f"- shortcuts: none (every row simulated{', --simulate-all' if 'shortcuts' in manifest else ''})"
-    return (f"- shortcuts: {', '.join(on)} — {skipped:,} rows that fail the velocity criterion from their "
-            "parameters alone were recorded without simulating them (`simulated` = false; they are no falls "
-            "and count under *velocity* only); `pengu sim sweep --simulate-all` simulates them")
+        return f"- shortcuts: none (every row simulated in full{', --simulate-all' if 'shortcuts' in manifest else ''})"
+    said = []
+    if sc.VELOCITY in on:
+        said.append(f"{skipped:,} rows that fail the velocity criterion from their parameters alone were recorded "
+                    "without simulating them (`simulated` = false; they are no falls and count under *velocity* "
+                    "only)")
+    if sc.DECIDED_STOP in on:
+        said.append("rollouts whose success was decided false (a flight > 0.1 s, a turn through half a circle) "
+                    "were ended then (`decided_at_s`): success, robustness and every figure of successful "
+                    "rows are exact, and the flight-rule table too; the failure-reason table counts such a row "
+                    "under the reasons decided by then")
+    if sc.SHARED_SETTLE in on:
+        said.append("the settle before the firmware starts was simulated once per runner call (bit-identical rows)")
+    return (f"- shortcuts: {', '.join(on)} — " + "; ".join(said)
+            + "; `pengu sim sweep --simulate-all` runs every row in full")
 
 
 def _markdown(manifest, grid, n_rows, complete, summary, figs, supports, flight=None, runs=(), gait=None) -> str:

@@ -2,8 +2,9 @@
 
 Names and units are fixed by docs/DESIGN.md §4; the runner may return more columns,
 which are kept (after the fixed ones, in name order). The registered extra
-columns (``EXTRA_COLUMNS``: the gait check and the pose perturbation, defined
-in pengu_sim.gait_check and pengu_sim.perturb) get their types fixed too.
+columns (``EXTRA_COLUMNS``: the runner's extras, the gait check and the pose
+perturbation) get their types fixed too. This is the only list of column names:
+the runner, pengu_sim.gait_check and pengu_sim.perturb take theirs from here.
 """
 from __future__ import annotations
 
@@ -37,9 +38,8 @@ COLUMNS: dict[str, str] = {
     "sim_steps": "int64",
 }
 
-#: extra columns of the real runner with fixed types (absent from other evaluators' rows)
-EXTRA_COLUMNS: dict[str, str] = {
-    # gait check, every rollout (pengu_sim.gait_check)
+#: the gait check, every rollout (computed by pengu_sim.gait_check)
+GAIT_CHECK_COLUMNS: dict[str, str] = {
     "clear_l_max_m": "float64",             # highest lowest-point of the left foot above the floor
     "clear_r_max_m": "float64",
     "clear_med_m": "float64",               # per-stride median of the stride's max clearance, smaller foot
@@ -52,12 +52,18 @@ EXTRA_COLUMNS: dict[str, str] = {
     "penetration_max_m": "float64",         # foot below the floor
     "vel_clip_frac": "float64",             # ticks the firmware's 354 deg/s goal limiter acted
     "torso_clamp_frac": "float64",          # ticks the torso servo goal sat at its joint range clamp
-    # seeded initial-pose perturbation (pengu_sim.perturb)
+}
+
+#: the seeded initial-pose perturbation drawn for the row (pengu_sim.perturb)
+PERTURB_COLUMNS: dict[str, str] = {
     "perturb_roll_deg": "float64",
     "perturb_pitch_deg": "float64",
     "perturb_yaw_deg": "float64",
     "perturb_com_lateral_m": "float64",
-    # the runner's other extras (pengu_sim.runner), typed as it returns them
+}
+
+#: the runner's other extras (pengu_sim.runner's module doc), typed as it returns them
+RUNNER_EXTRA_COLUMNS: dict[str, str] = {
     "max_flight_s": "float64",
     "flight_frac": "float64",
     "duty_factor_raw": "float64",
@@ -73,7 +79,12 @@ EXTRA_COLUMNS: dict[str, str] = {
     "nack": "uint8",
     "sim_warning": "bool",
     "fault_flags": "uint16",
+    "decided_at_s": "float64",              # when success was decided false (fall, flight, turn); NaN if not
 }
+
+#: every extra column of the real runner with its type, in the order it returns
+#: them (absent from other evaluators' rows)
+EXTRA_COLUMNS: dict[str, str] = {**RUNNER_EXTRA_COLUMNS, **GAIT_CHECK_COLUMNS, **PERTURB_COLUMNS}
 
 #: columns the sweep adds to every row (pengu_sim.sweep.shortcuts): was the row
 #: simulated, and if not, why its failure was decided without simulating it

@@ -98,7 +98,8 @@ def run_task(evaluator: str, criteria: dict, config: str, mu: float,
     """Evaluate one batch of rollouts; returns (coerced columns, seconds, worker's code version).
 
     With the velocity shortcut (shortcuts.VELOCITY) the rows that fail the
-    velocity criterion analytically are recorded without simulating them.
+    velocity criterion analytically are recorded without simulating them; the
+    runner's shortcuts (shortcuts.SHARED_SETTLE, DECIDED_STOP) are passed on.
     """
     t0 = time.perf_counter()
     key = (evaluator, repr(sorted(criteria.items())))
@@ -108,27 +109,29 @@ def run_task(evaluator: str, criteria: dict, config: str, mu: float,
     arrays = {k: np.asarray(v, dtype=np.float64) for k, v in inputs.items()}
     n = len(arrays["f_hz"])
     if sc.VELOCITY not in shortcuts:
-        cols = sc.mark(_simulate(evaluator, crit, config, mu, arrays), np.ones(n, bool), np.full(n, ""))
+        cols = sc.mark(_simulate(evaluator, crit, config, mu, arrays, shortcuts), np.ones(n, bool),
+                       np.full(n, ""))
         return cols, time.perf_counter() - t0, ev.code_version(evaluator)
     skip, readings = sc.skip_mask(crit, arrays)
     rows = coerce(sc.skipped_rows(config, mu, crit, arrays, readings), n)
     skipped = sc.mark({**rows, **arrays}, rows["simulated"], rows["skip_reason"])
     sim = None
     if not skip.all():
-        sim = _simulate(evaluator, crit, config, mu, {k: a[~skip] for k, a in arrays.items()})
+        sim = _simulate(evaluator, crit, config, mu, {k: a[~skip] for k, a in arrays.items()}, shortcuts)
         m = int((~skip).sum())
         sim = sc.mark(sim, np.ones(m, bool), np.full(m, ""))
     return sc.combine(sim, skipped, skip), time.perf_counter() - t0, ev.code_version(evaluator)
 
 
 def _simulate(evaluator: str, crit, config: str, mu: float,
-              arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+              arrays: dict[str, np.ndarray], shortcuts: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
     fn = ev.resolve(evaluator)
     kwargs = dict(arrays)
     if crit is not None:
         kwargs["criteria"] = crit
     if evaluator == ev.REAL:
         kwargs["model"] = _model(config, mu)  # built once per process and (config, mu)
+        kwargs.update(sc.runner_options(shortcuts))
     n = len(arrays["f_hz"])
     try:
         rows = fn(config, mu, **kwargs)

@@ -1,4 +1,21 @@
-"""Exact shortcuts: rows whose failure is decided before simulating.
+"""Exact shortcuts: work whose result is known without doing it.
+
+Three, all on by default for the real runner and all off with
+``pengu sim sweep --simulate-all`` (recorded in the manifest):
+
+- ``shared_settle`` — the part of the settle before the firmware starts is
+  the same physics for every rollout of a runner call (same model, same
+  neutral pose); it is simulated once per call and forked
+  (pengu_sim.runner). Every column of every row is bit-identical.
+- ``decided_stop`` — a rollout ends as soon as its success is decided false:
+  a flight longer than ``pengu_sim.runner.DECIDED_FLIGHT_S`` or a turn of the
+  heading through more than half a circle inside the metric window (then the
+  heading error reaches 90 deg whatever the direction of travel); the time is
+  the row's ``decided_at_s`` (a fall's time for falls, which always end a
+  rollout). ``success`` and ``robust`` are exact; the other metrics of such a
+  row cover the window up to that time, as a fall's do.
+- ``velocity_criterion`` — rows that fail the velocity criterion from their
+  parameters alone are recorded without simulating (below).
 
 The velocity criterion ("commanded servo velocities below the limit for at
 least ``min_vel_ok_frac`` of the cycle") is, in the analytic readings, a
@@ -26,6 +43,8 @@ from . import evaluator as ev
 from .columns import COLUMNS, EXTRA_COLUMNS
 
 VELOCITY = "velocity_criterion"
+SHARED_SETTLE = "shared_settle"
+DECIDED_STOP = "decided_stop"
 
 #: analytic velocity readings: keyword arguments of pengu_sim.metrics.analytic_vel_ok_frac
 ANALYTIC_READINGS = {
@@ -35,12 +54,18 @@ ANALYTIC_READINGS = {
 }
 
 def active(evaluator: str, criteria: dict, simulate_all: bool) -> list[str]:
-    """The shortcuts a sweep uses (recorded in its manifest); [] = every row simulated."""
+    """The shortcuts a sweep uses (recorded in its manifest); [] = every row simulated in full."""
     if simulate_all or evaluator != ev.REAL:
         return []
-    if criteria.get("velocity_reading", "peak_to_peak") not in ANALYTIC_READINGS:
-        return []
-    return [VELOCITY]
+    on = [SHARED_SETTLE, DECIDED_STOP]
+    if criteria.get("velocity_reading", "peak_to_peak") in ANALYTIC_READINGS:
+        on.append(VELOCITY)
+    return on
+
+
+def runner_options(shortcuts) -> dict:
+    """The real runner's keyword arguments for the shortcuts that are on."""
+    return {"share_settle": SHARED_SETTLE in shortcuts, "early_stop": DECIDED_STOP in shortcuts}
 
 
 def grid_skip_frac(grid, criteria) -> float:
