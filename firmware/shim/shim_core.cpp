@@ -216,11 +216,17 @@ struct PyRobot {
 void bind_core(nb::module_& m) {
     m.attr("CONTROL_RATE_HZ") = kControlRateHz;
     m.attr("NUM_JOINTS") = kNumJoints;
-    m.attr("JOINT_NAMES") = nb::make_tuple("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r");
-    m.attr("JOINT_MIN_RAD") = nb::make_tuple(kJointRange[0].min_rad, kJointRange[1].min_rad, kJointRange[2].min_rad,
-                                             kJointRange[3].min_rad, kJointRange[4].min_rad);
-    m.attr("JOINT_MAX_RAD") = nb::make_tuple(kJointRange[0].max_rad, kJointRange[1].max_rad, kJointRange[2].max_rad,
-                                             kJointRange[3].max_rad, kJointRange[4].max_rad);
+    {
+        nb::list names, lo, hi;
+        for (int j = 0; j < kNumJoints; ++j) {
+            names.append(kJointNames[j]);
+            lo.append(kJointRange[j].min_rad);
+            hi.append(kJointRange[j].max_rad);
+        }
+        m.attr("JOINT_NAMES") = nb::tuple(names);
+        m.attr("JOINT_MIN_RAD") = nb::tuple(lo);
+        m.attr("JOINT_MAX_RAD") = nb::tuple(hi);
+    }
     m.attr("DEFAULT_VEL_LIMIT_RAD_S") = kDefaultVelLimitRadS;
     m.attr("DEFAULT_WATCHDOG_S") = kDefaultWatchdogS;
     m.attr("DEFAULT_FALL_ANGLE_RAD") = kDefaultFallAngleRad;

@@ -11,6 +11,7 @@ import math
 
 import click
 
+from pengu import constants as C
 from pengu.errors import InvalidValue
 
 # (column, label, format) for the rich table
@@ -120,11 +121,14 @@ def _refuse_like_the_firmware(cfg, f_hz, phase_deg, leg_amp_deg, hip_amp_deg, hi
 @click.command()
 @click.option("--config", "config", default="C6", show_default=True, help="Configuration C1..C6 (docs/DESIGN.md §3).")
 @click.option("--mu", type=float, default=0.1, show_default=True, help="Foot-floor friction coefficient.")
-@click.option("--f", "f_hz", type=float, default=1.6, show_default=True, help="Stride frequency [Hz].")
-@click.option("--phase", "phase_deg", type=float, default=240.0, show_default=True, help="Hip phase [deg].")
-@click.option("--leg-amp", "leg_amp_deg", type=float, default=70.0, show_default=True, help="Leg (crank) amplitude [deg].")
-@click.option("--hip-amp", "hip_amp_deg", type=float, default=12.0, show_default=True, help="Hip amplitude [deg].")
-@click.option("--hip-offset", "hip_offset_deg", type=float, default=30.0, show_default=True, help="Hip offset [deg].")
+@click.option("--f", "f_hz", type=float, default=C.DEFAULT_FREQ_HZ, show_default=True, help="Stride frequency [Hz].")
+@click.option("--phase", "phase_deg", type=float, default=C.DEFAULT_HIP_PHASE_DEG, show_default=True, help="Hip phase [deg].")
+@click.option("--leg-amp", "leg_amp_deg", type=float, default=C.DEFAULT_LEG_AMP_DEG, show_default=True,
+              help="Leg (crank) amplitude [deg].")
+@click.option("--hip-amp", "hip_amp_deg", type=float, default=C.DEFAULT_HIP_AMP_DEG, show_default=True,
+              help="Hip amplitude [deg].")
+@click.option("--hip-offset", "hip_offset_deg", type=float, default=C.DEFAULT_HIP_OFFSET_DEG, show_default=True,
+              help="Hip offset [deg].")
 @click.option("--torso-amp", "torso_amp_deg", type=float, default=None, help="Gait R roll-target amplitude [deg].")
 @click.option("--torso-phase", "torso_phase_deg", type=float, default=None, help="Gait R roll-target lag [deg].")
 @click.option("--ramp", "ramp_s", type=float, default=None, help="Amplitude ramp into the gait [s].")

@@ -10,13 +10,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from pengu.constants import GAIT_CODES
+
 TOTAL_MASS_KG = 2.29          # docs/DESIGN.md §1, every configuration
 HIP_AXIS_HEIGHT_M = 0.150     # neutral standing pose, floor to hip axis
 TIMESTEP_S = 0.001            # physics step (docs/DESIGN.md §3)
 SETTLE_S = 2.0                # settle before the rollout (docs/DESIGN.md §3)
 ROLLOUT_S = 13.0              # the deterministic rollout after the settle
 MU_VALUES = (0.1, 0.3, 0.5, 0.7)
-GAIT_CODES = {"U": 0, "R": 1}  # pengu firmware enum Gait
 
 
 @dataclass(frozen=True)

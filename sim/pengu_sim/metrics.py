@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-VEL_LIMIT_DEG_S = 354.0   # XM430 commanded velocity limit (docs/DESIGN.md §1)
+# The XM430's commanded velocity limit, the firmware's default (docs/DESIGN.md §1).
+from pengu.constants import DEFAULT_VEL_LIMIT_DEG_S as VEL_LIMIT_DEG_S
+
 F_MAX_HZ = 4.0            # stride frequencies up to this give batch-independent stride sums
 
 

@@ -80,6 +80,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from pengu import constants
 from pengu_sim.bno055 import Bno055
 from pengu_sim.configs import ROLLOUT_S, SETTLE_S, get_config
 from pengu_sim.gait_check import GAIT_CHECK_COLUMNS, GaitProbe, gait_check_metrics
@@ -88,12 +89,13 @@ from pengu_sim.perturb import PERTURB_COLUMNS, PERTURB_MODES, PosePerturbation
 
 VELOCITY_READINGS = ("peak_to_peak", "literal", "hips_only", "simulated", "firmware")
 
-# Gait R roll target defaults (the firmware's, gait.h): 4 deg toward the stance
-# leg, leading its extension by 60 deg so the torso is over the stance foot as it
-# takes the weight (model/README.md "Gait R").
-TORSO_AMP_DEG = 4.0
-TORSO_PHASE_DEG = -60.0
-RAMP_S = 1.0
+# Gait R roll target defaults (the firmware's, protocol/robot.toml [default_gait]):
+# 4 deg toward the stance leg, leading its extension by 60 deg so the torso is
+# over the stance foot as it takes the weight (model/README.md "Gait R"); the
+# trial's amplitude ramp (protocol/robot.toml [sim_trial]).
+TORSO_AMP_DEG = constants.DEFAULT_TORSO_AMP_DEG
+TORSO_PHASE_DEG = constants.DEFAULT_TORSO_PHASE_DEG
+RAMP_S = constants.SIM_TRIAL_RAMP_S
 CHUNK = 256
 IMU_MODELS = ("bno055", "ideal")
 #: the trial conditions' parameters (recorded with every sweep: ``rollout_conditions``)
@@ -140,7 +142,7 @@ class Criteria:
     max_heading_err_deg: float = 90.0
     min_flight_s: float = 0.03
     min_swing_s: float = 0.01
-    fall_tilt_deg: float = 45.0
+    fall_tilt_deg: float = constants.DEFAULT_FALL_ANGLE_DEG
     fall_height_m: float = 0.09
     warmup_s: float = 1.0
     vel_limit_deg_s: float = VEL_LIMIT_DEG_S
@@ -205,18 +207,13 @@ def _shim_factory(n: int):
 
 
 def _control_rate_hz() -> float:
-    from pengu import _shim
-
-    return float(_shim.CONTROL_RATE_HZ)
+    """The firmware's control rate (protocol/robot.toml [control])."""
+    return float(constants.CONTROL_RATE_HZ)
 
 
 def _stand_up_s() -> float:
-    try:
-        from pengu import _shim
-
-        return float(_shim.STAND_UP_S)
-    except (ImportError, AttributeError):
-        return 1.0
+    """The firmware's stand-up time (protocol/robot.toml [control])."""
+    return float(constants.STAND_UP_S)
 
 
 def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_amp_deg, hip_offset_deg,
@@ -251,7 +248,7 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
     if model is None:
         model = build_rollout_model(cfg, mu)
     factory = controller_factory or _shim_factory
-    rate = control_rate_hz or (_control_rate_hz() if controller_factory is None else 100.0)
+    rate = control_rate_hz or _control_rate_hz()
 
     parts = []
     for s in range(0, n, max(1, chunk)):

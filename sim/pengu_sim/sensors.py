@@ -380,10 +380,7 @@ class SimRobot:
 
 
 def default_control_rate_hz() -> float:
-    """The firmware's control rate from the shim, or 100 Hz when the shim is not built."""
-    try:
-        from pengu import _shim
+    """The firmware's control rate (protocol/robot.toml [control])."""
+    from pengu.constants import CONTROL_RATE_HZ
 
-        return float(_shim.CONTROL_RATE_HZ)
-    except (ImportError, AttributeError):
-        return 100.0
+    return float(CONTROL_RATE_HZ)

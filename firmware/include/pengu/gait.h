@@ -42,16 +42,11 @@ struct GaitParams {
     float ramp_s;            // ramp into/out of the gait, and blend time of changes
 };
 
-// Defaults: a walker of the simulated robot inside the study's grid that is
-// robust (it and its f +-0.05 Hz / phase +-10 deg neighbours succeed) in all six
-// configurations at mu = 0.1 and in C1 and C4 at mu = 0.5 (docs/walkers.md):
-// f 1.60 Hz, hip phase 240 deg, A_leg 70 deg, A_hip 12 deg, hip offset 30 deg
-// (peak-to-peak amplitudes; at 1.60 Hz the crank's peak command, 352 deg/s,
-// stays under the 354 deg/s limit). Gait R: 4 deg of roll toward the stance
-// leg, leading it by 60 deg (sim/pengu_sim/model/README.md, "Gait R").
+// The gait the firmware boots with: protocol/robot.toml [default_gait] (a
+// robust walker of the simulated robot; that file says where it comes from).
 constexpr GaitParams kDefaultGait = {
-    kGaitU, 1.60f, 240.0f * kDegToRad, 70.0f * kDegToRad, 12.0f * kDegToRad,
-    30.0f * kDegToRad, 4.0f * kDegToRad, -60.0f * kDegToRad, 2.0f};
+    kDefaultGaitCode, kDefaultFreqHz,      kDefaultHipPhaseRad,   kDefaultLegAmpRad, kDefaultHipAmpRad,
+    kDefaultHipOffsetRad, kDefaultTorsoAmpRad, kDefaultTorsoPhaseRad, kDefaultRampS};
 
 // C1 smoothstep on [0, 1].
 inline float smoothstep(float x) {
@@ -74,7 +69,7 @@ public:
     // Advance phase, ramp and blend by dt_s (>= 0).
     void step(float dt_s);
 
-    // Goals for hips and legs (out[kJointTorso] is set to 0).
+    // Goals for hips and legs (out[kJointTorsoRoll] is set to 0).
     void joint_goals(float out[kNumJoints]) const;
     // Gait R roll target (0 for Gait U), already scaled by amp_scale.
     float roll_target_rad() const;

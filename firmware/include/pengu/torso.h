@@ -23,12 +23,15 @@
 // The rocking this leaves in the torso is 1-5 deg RMS of world roll.
 #pragma once
 
+#include "pengu/robot_gen.h"
+
 namespace pengu {
 
+// Defaults from protocol/robot.toml [torso].
 struct TorsoGains {
-    float ki_per_s = 0.3f;           // integral gain on the world-roll error (time constant 3.3 s)
-    float integral_max_rad = 0.15f;  // anti-windup clamp
-    float filter_hz = 0.1f;          // low-pass on the hip-axis roll estimate (see above)
+    float ki_per_s = kTorsoKiPerS;                // integral gain on the world-roll error
+    float integral_max_rad = kTorsoIntegralMaxRad;  // anti-windup clamp
+    float filter_hz = kTorsoFilterHz;             // low-pass on the hip-axis roll estimate (see above)
 };
 
 class TorsoRollController {

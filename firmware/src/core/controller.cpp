@@ -248,10 +248,10 @@ void Controller::check_power_and_heat(const JointSample& j, float dt) {
 // loop, from the present pose), then the roll loop blended in; held at the
 // present pose when the check failed.
 void Controller::stand_up_torso(const ControlInput& in, float roll, float dt, float target, float* torso_goal) {
-    const float from = stand_from_[kJointTorso];
+    const float from = stand_from_[kJointTorsoRoll];
     const float t = stand_t_;
     if (t < ImuSignCheck::kProbeS) {
-        if (in.imu.ok) imu_check_.add(pos_[kJointTorso], roll);
+        if (in.imu.ok) imu_check_.add(pos_[kJointTorsoRoll], roll);
         *torso_goal = from + ImuSignCheck::probe_rad(t);
         return;
     }
@@ -260,10 +260,10 @@ void Controller::stand_up_torso(const ControlInput& in, float roll, float dt, fl
         raise_flag(kFaultImuSign);
     }
     if (imu_check_.verdict() != ImuSignCheck::kPass || !in.imu.ok) {
-        *torso_goal = imu_check_.verdict() != ImuSignCheck::kPass ? from : prev_goal_[kJointTorso];
+        *torso_goal = imu_check_.verdict() != ImuSignCheck::kPass ? from : prev_goal_[kJointTorsoRoll];
         return;
     }
-    const float loop = torso_.update(dt, roll, pos_[kJointTorso], target, !standing_up_);
+    const float loop = torso_.update(dt, roll, pos_[kJointTorsoRoll], target, !standing_up_);
     if (standing_up_) {
         const float w = smoothstep((t - ImuSignCheck::kProbeS) / (kStandUpS - ImuSignCheck::kProbeS));
         *torso_goal = from + (loop - from) * w;
@@ -282,7 +282,7 @@ float Controller::compute_goals(const ControlInput& in, float roll, float dt, Co
     if (capture_pending_) {
         for (int j = 0; j < kNumJoints; ++j) stand_from_[j] = prev_goal_[j] = pos_[j];
         capture_pending_ = false;
-        imu_check_.start(pos_[kJointTorso], roll);
+        imu_check_.start(pos_[kJointTorsoRoll], roll);
     }
     gait_.step(dt);
     if (standing_up_) {
@@ -308,7 +308,7 @@ float Controller::compute_goals(const ControlInput& in, float roll, float dt, Co
         const float w = smoothstep(stand_t_ / kStandUpS);
         for (int j = 0; j < kNumJoints; ++j) raw[j] = stand_from_[j] + (raw[j] - stand_from_[j]) * w;
     }
-    stand_up_torso(in, roll, dt, target, &raw[kJointTorso]);
+    stand_up_torso(in, roll, dt, target, &raw[kJointTorsoRoll]);
     if (limit_goals(raw, prev_goal_, limits_.vel_limit_rad_s, dt, out.goal_rad)) ++vel_clip_count_;
     for (int j = 0; j < kNumJoints; ++j) prev_goal_[j] = out.goal_rad[j];
     out.torque_mask = 0x1F;

@@ -86,7 +86,7 @@ void GaitGenerator::joint_goals(float out[kNumJoints]) const {
     const float s = 0.5f * amp_scale();
     const float leg = s * cur_.leg_amp_rad * std::sin(phase_);
     const float hip = s * cur_.hip_amp_rad * std::sin(phase_ + cur_.hip_phase_rad);
-    out[kJointTorso] = 0.0f;
+    out[kJointTorsoRoll] = 0.0f;
     out[kJointLegL] = leg;    // sin(x + pi) = -sin(x)
     out[kJointLegR] = -leg;
     out[kJointHipL] = hip + cur_.hip_offset_rad;

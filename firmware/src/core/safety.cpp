@@ -51,7 +51,7 @@ Refusal check_gait(const GaitParams& p) {
     if (p.hip_amp_rad < 0.0f || p.hip_offset_rad + 0.5f * p.hip_amp_rad > h.max_rad ||
         p.hip_offset_rad - 0.5f * p.hip_amp_rad < h.min_rad)
         return {kNackOutOfRange, field::kGaitHipAmp, p.hip_amp_rad};
-    if (p.torso_amp_rad < 0.0f || p.torso_amp_rad > kJointRange[kJointTorso].max_rad)
+    if (p.torso_amp_rad < 0.0f || p.torso_amp_rad > kJointRange[kJointTorsoRoll].max_rad)
         return {kNackOutOfRange, field::kGaitTorsoAmp, p.torso_amp_rad};
     return kOk;
 }

@@ -21,21 +21,26 @@ import click
 
 from pengu.cli.checks import duration_type
 from pengu.cli.ports import port_option
+from pengu import constants as C
+from pengu.constants import JOINTS
 from pengu.errors import InvalidValue
+from pengu.protocol.generated import SetTelemetryRate
 
-JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
+#: The schema's largest telemetry rate (set_telemetry_rate.rate_hz).
+TELEMETRY_RATE_MAX_HZ = int(SetTelemetryRate.SPEC.field("rate_hz").max)
+
 
 # CLI option -> (set_gait field, CLI unit, default in CLI units). Defaults are
-# the firmware's (firmware/include/pengu/gait.h kDefaultGait; a test keeps them equal).
+# the firmware's: both come from protocol/robot.toml [default_gait].
 GAIT_OPTIONS: dict[str, tuple[str, str, float]] = {
-    "f": ("freq_hz", "Hz", 1.6),
-    "phase": ("hip_phase_rad", "deg", 240.0),
-    "leg_amp": ("leg_amp_rad", "deg", 70.0),
-    "hip_amp": ("hip_amp_rad", "deg", 12.0),
-    "hip_offset": ("hip_offset_rad", "deg", 30.0),
-    "torso_amp": ("torso_amp_rad", "deg", 4.0),
-    "torso_phase": ("torso_phase_rad", "deg", -60.0),
-    "ramp": ("ramp_s", "s", 2.0),
+    "f": ("freq_hz", "Hz", C.DEFAULT_FREQ_HZ),
+    "phase": ("hip_phase_rad", "deg", C.DEFAULT_HIP_PHASE_DEG),
+    "leg_amp": ("leg_amp_rad", "deg", C.DEFAULT_LEG_AMP_DEG),
+    "hip_amp": ("hip_amp_rad", "deg", C.DEFAULT_HIP_AMP_DEG),
+    "hip_offset": ("hip_offset_rad", "deg", C.DEFAULT_HIP_OFFSET_DEG),
+    "torso_amp": ("torso_amp_rad", "deg", C.DEFAULT_TORSO_AMP_DEG),
+    "torso_phase": ("torso_phase_rad", "deg", C.DEFAULT_TORSO_PHASE_DEG),
+    "ramp": ("ramp_s", "s", C.DEFAULT_RAMP_S),
 }
 _FIELD_TO_OPTION = {v[0]: k for k, v in GAIT_OPTIONS.items()}
 
@@ -156,7 +161,7 @@ def _watchdog_note() -> None:
 
 @gait.command("set")
 @port_option
-@click.option("--gait", "gait_name", type=click.Choice(["U", "R"], case_sensitive=False), default="U",
+@click.option("--gait", "gait_name", type=click.Choice(list(C.GAIT_CODES), case_sensitive=False), default=C.DEFAULT_GAIT,
               show_default=True, help="U: torso held upright; R: torso rolls over the stance leg.")
 @_gait_options
 @click.option("--start", "start_after", is_flag=True, help="Start walking once the gait is accepted.")
@@ -218,18 +223,22 @@ _simple("clear-fault", "clear_fault", "fault cleared (torque stays off)",
         "Clear a latched fault (FAULT -> IDLE).")
 
 
+# CLI option -> (set_limits field, CLI unit, default in CLI units): protocol/robot.toml [default_limits].
 LIMIT_OPTIONS: dict[str, tuple[str, str, float]] = {
-    "vel_limit": ("vel_limit_rad_s", "deg/s", 354.0),
-    "watchdog": ("watchdog_s", "s", 1.0),
-    "fall_angle": ("fall_angle_rad", "deg", 45.0),
+    "vel_limit": ("vel_limit_rad_s", "deg/s", C.DEFAULT_VEL_LIMIT_DEG_S),
+    "watchdog": ("watchdog_s", "s", C.DEFAULT_WATCHDOG_S),
+    "fall_angle": ("fall_angle_rad", "deg", C.DEFAULT_FALL_ANGLE_DEG),
 }
 
 
 @gait.command()
 @port_option
-@click.option("--vel-limit", type=float, default=354.0, show_default=True, help="Commanded-goal velocity limit [deg/s].")
-@click.option("--watchdog", type=float, default=1.0, show_default=True, help="Host silence before the gait ramps down [s].")
-@click.option("--fall-angle", type=float, default=45.0, show_default=True, help="Roll or pitch beyond this is a fall [deg].")
+@click.option("--vel-limit", type=float, default=LIMIT_OPTIONS["vel_limit"][2], show_default=True,
+              help="Commanded-goal velocity limit [deg/s].")
+@click.option("--watchdog", type=float, default=LIMIT_OPTIONS["watchdog"][2], show_default=True,
+              help="Host silence before the gait ramps down [s].")
+@click.option("--fall-angle", type=float, default=LIMIT_OPTIONS["fall_angle"][2], show_default=True,
+              help="Roll or pitch beyond this is a fall [deg].")
 def limits(port: str, vel_limit: float, watchdog: float, fall_angle: float) -> None:
     """Set the safety limits (robot IDLE or STANDING)."""
     from pengu.link.session import connect
@@ -305,7 +314,7 @@ SHOW_MAX_S = 600.0
                    "(amplitudes and means use whole cycles).")
 @click.option("--follow", is_flag=True, help="Live panel until Ctrl-C (keeps the watchdog fed).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-@click.option("--rate", type=click.IntRange(1, 100), default=50, show_default=True,
+@click.option("--rate", type=click.IntRange(1, TELEMETRY_RATE_MAX_HZ), default=50, show_default=True,
               help="Telemetry rate to ask for [Hz].")
 def show(port: str, duration: float, follow: bool, as_json: bool, rate: int) -> None:
     """Show the running gait as the robot reports it: state, gait, stance,

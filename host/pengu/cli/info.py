@@ -5,8 +5,8 @@ import click
 
 from pengu.cli.checks import Number
 from pengu.cli.ports import port_option
+from pengu.constants import JOINTS
 
-JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
 #: Hardware Error Status (XM430 addr 70) bits.
 HW_ERROR_BITS = {0: "input_voltage", 2: "overheating", 3: "encoder", 4: "electrical_shock", 5: "overload"}
 

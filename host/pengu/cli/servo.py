@@ -10,10 +10,10 @@ from __future__ import annotations
 import click
 
 from pengu.cli.ports import port_option
+from pengu.constants import JOINTS
 from pengu.errors import InvalidValue, PortError
 
 U2D2_VID_PID = (0x0403, 0x6014)
-JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
 
 
 def _servo_port(port: str) -> str:

@@ -4,6 +4,7 @@ from __future__ import annotations
 import click
 
 from pengu.cli.checks import MAX_DURATION_S, duration_type, output_file
+from pengu.cli.gait import TELEMETRY_RATE_MAX_HZ
 from pengu.cli.ports import port_option
 
 
@@ -19,7 +20,7 @@ def telemetry() -> None:
               help="Log file to write (.plog).")
 @click.option("--duration", type=duration_type(), default=None, metavar="S",
               help=f"Seconds to record, at most {MAX_DURATION_S:.0f} (default: until Ctrl-C).")
-@click.option("--rate", type=click.IntRange(0, 100), default=50, show_default=True,
+@click.option("--rate", type=click.IntRange(0, TELEMETRY_RATE_MAX_HZ), default=50, show_default=True,
               help="Telemetry frames per second to ask the robot for.")
 @click.option("--start", "start_gait", is_flag=True,
               help="Start the gait once recording (and stop it at the end).")

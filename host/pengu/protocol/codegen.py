@@ -15,6 +15,10 @@ Generated files:
     protocol/README.md                      only the part between the message-table markers
     protocol/vectors/messages.json          golden frames (see pengu.protocol.vectors)
     protocol/vectors/bad_frames.json        frames both parsers must reject, and why
+and, from protocol/robot.toml (pengu.protocol.robot_codegen):
+    firmware/include/pengu/robot_gen.h      the core's robot constants
+    host/pengu/constants.py                 the same for the host and the simulation
+    sim/pengu_sim/model/pengu.xml           only the servo actuators' ctrlrange
 """
 from __future__ import annotations
 
@@ -565,29 +569,42 @@ def splice_readme(current: str | None, table: str) -> str:
 
 def generate(s: Schema | None = None, root: Path | None = None) -> dict[str, str]:
     """Every generated file's text, keyed by path relative to the repository root."""
+    from pengu.protocol import robot_codegen as rcg
     from pengu.protocol import vectors
+    from pengu.protocol.robot import load_robot
 
     root = Path(root) if root is not None else sch.REPO_ROOT
     if s is None:
         s = sch.load_schema(root / "protocol" / "schema.toml")
+    rc = load_robot(s, root / "protocol" / "robot.toml")
     readme_path = root / README
     current = readme_path.read_text(encoding="utf-8") if readme_path.exists() else None
+    mjcf_path = root / rcg.MJCF
+    if not mjcf_path.exists():
+        raise rcg.StaleMjcf(f"{rcg.MJCF}: missing (the servo actuators' ranges are written into it)")
     return {
         CPP_HEADER: gen_cpp(s),
         PY_TABLE: gen_py(s),
         README: splice_readme(current, gen_readme_table(s)),
         VECTORS: vectors.gen_message_vectors(s),
         BAD_VECTORS: vectors.gen_bad_vectors(s),
+        rcg.CPP_HEADER: rcg.gen_cpp(rc, s),
+        rcg.PY_MODULE: rcg.gen_py(rc, s),
+        rcg.MJCF: rcg.splice_mjcf(mjcf_path.read_text(encoding="utf-8"), rc),
     }
 
 
 def check(root: Path | None = None) -> list[str]:
     """Relative paths of generated files that are missing or differ from the schema."""
     root = Path(root) if root is not None else sch.REPO_ROOT
+    from pengu.protocol.robot_codegen import MJCF, StaleMjcf
+
     try:
         outputs = generate(root=root)
     except StaleReadme:
         return [README]
+    except StaleMjcf:
+        return [MJCF]
     stale = []
     for rel, text in outputs.items():
         p = root / rel

@@ -29,11 +29,11 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from pengu.constants import DEFAULT_SERVO_IDS, JOINTS
 from pengu.errors import InvalidValue, PenguError
 
-JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
-#: Dynamixel ids the firmware expects out of the box (Joint order).
-DEFAULT_IDS = (1, 2, 3, 4, 5)
+#: Dynamixel ids the firmware expects out of the box (Joint order; protocol/robot.toml).
+DEFAULT_IDS = DEFAULT_SERVO_IDS
 TICKS_PER_REV = 4096
 CENTER_TICK = 2048
 FORMAT = 1

@@ -13,7 +13,8 @@ Columns, one row per telemetry frame, in this order:
 - for each joint ``torso_roll, hip_l, hip_r, leg_l, leg_r``:
   ``goal_<joint>_rad``, ``pos_<joint>_rad``, ``current_<joint>_a``.
 - ``bus_voltage_v``, ``quat_w/x/y/z``, ``gyro_x/y/z_rad_s``,
-  ``imu_roll_rad``, ``imu_pitch_rad`` (from the quaternion, ZYX Euler angles
+  ``imu_roll_rad``, ``imu_pitch_rad`` (from the quaternion by the firmware core's
+  ``quat_to_roll_pitch``, through the shim: ZYX Euler angles
   of world-from-torso), ``roll_est_rad``, ``roll_target_rad``.
 - ``fault_flags``, ``loop_overruns``, ``vel_clip_count``, ``rx_errors``.
 
@@ -27,16 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
+from pengu.constants import JOINTS
 from pengu.errors import PenguError
 from pengu.telemetry.logfile import Kind, LogReader
-
-JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
-
-
-def quat_to_roll_pitch(w: float, x: float, y: float, z: float) -> tuple[float, float]:
-    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    s = max(-1.0, min(1.0, 2.0 * (w * y - z * x)))
-    return roll, math.asin(s)
 
 
 def columns() -> list[str]:
@@ -52,6 +46,7 @@ def columns() -> list[str]:
 
 def load(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
     """(columns, meta) of a log; meta has header, truncated, counts, notes."""
+    from pengu import _shim
     from pengu.protocol import codec
     from pengu.protocol import generated as g
 
@@ -111,7 +106,7 @@ def load(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
             r[f"quat_{k}"].append(v)
         for k, v in zip("xyz", msg.gyro_rad_s):
             r[f"gyro_{k}_rad_s"].append(v)
-        roll, pitch = quat_to_roll_pitch(*msg.quat)
+        roll, pitch = _shim.quat_to_roll_pitch(list(msg.quat))  # the firmware's own conversion
         r["imu_roll_rad"].append(roll)
         r["imu_pitch_rad"].append(pitch)
         r["roll_est_rad"].append(msg.roll_est_rad)

@@ -7,9 +7,8 @@ import threading
 import time
 from collections import deque
 
+from pengu.constants import JOINTS
 from pengu.telemetry.logfile import Kind, LogWriter
-
-JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
 
 
 def sigterm_as_interrupt() -> None:

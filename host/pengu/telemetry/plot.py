@@ -6,9 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pengu.constants import JOINTS
 from pengu.errors import PenguError
-
-JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
 
 
 def plot(path: str | Path, out: str | Path, title: str | None = None) -> dict:

@@ -30,6 +30,7 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from pengu.constants import JOINTS
 from pengu_sim.configs import HIP_AXIS_HEIGHT_M, TOTAL_MASS_KG, Config, get_config
 
 if TYPE_CHECKING:  # mujoco is imported inside the functions (heavy)
@@ -39,8 +40,7 @@ MODEL_DIR = Path(__file__).resolve().parent
 ROBOT_XML = MODEL_DIR / "pengu.xml"
 SCENE_XML = MODEL_DIR / "scene.xml"
 
-# Joint order everywhere (firmware enum Joint, docs/ARCHITECTURE.md).
-JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
+# JOINTS: the joint order everywhere (enum Joint of protocol/schema.toml, via pengu.constants).
 ACTUATORS = tuple(f"{j}_act" for j in JOINTS)
 # Hip angle at which the legs are vertical under an upright torso (rad): the
 # hip zero sits 30 deg from it, so that the sweep's hip-offset range 20..40 deg

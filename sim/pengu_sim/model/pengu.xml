@@ -141,7 +141,9 @@
     <connect name="leg_r_loop" body1="leg_r_rod" body2="leg_r_shin" anchor="-0.019596 0 -0.046" solref="0.002 1" solimp="0.95 0.99 0.001"/>
   </equality>
 
-  <!-- the five position servos; ctrl in joint coordinates (rad) -->
+  <!-- the five position servos; ctrl in joint coordinates (rad), limited to the
+       joint ranges (ctrlrange generated from protocol/robot.toml — do not edit;
+       `pengu protocol gen` writes them, `pengu protocol check` fails when they differ) -->
   <actuator>
     <position name="torso_roll_act" class="servo" joint="torso_roll" ctrlrange="-0.5 0.5"/>
     <position name="hip_l_act" class="servo" joint="hip_l" ctrlrange="-1.4 1.7"/>

@@ -14,12 +14,11 @@ import math
 
 import numpy as np
 
-N_JOINTS = 5
-IDS = (1, 2, 3, 4, 5)
+from pengu.constants import DEFAULT_SERVO_IDS, N_JOINTS
+from pengu.servo.calibration import tick_to_rad
 
-
-def _tick_to_rad(tick: float) -> float:
-    return (tick - 2048) * 2 * math.pi / 4096
+#: The emulated servos answer at the ids the firmware expects out of the box.
+IDS = DEFAULT_SERVO_IDS
 
 
 class ChainPlant:
@@ -36,7 +35,7 @@ class ChainPlant:
         self.chain.advance(dt_s)  # goals and torque reached the servos over the bus
 
     def pos_rad(self) -> np.ndarray:
-        return np.array([_tick_to_rad(s.position) for s in self.chain.servos])
+        return np.array([tick_to_rad(s.position) for s in self.chain.servos])
 
     def sensors(self) -> dict:
         roll = float(self.pos_rad()[0])

@@ -21,11 +21,13 @@ from typing import Protocol
 
 import numpy as np
 
-N_JOINTS = 5
+from pengu.constants import DEFAULT_VEL_LIMIT_RAD_S, N_JOINTS
+
 #: Time constant of the XM430's position loop as seen from the goal (a
 #: ~5 Hz first-order response at the default PID gains; an approximation).
 SERVO_TAU_S = 0.03
-VEL_LIMIT_RAD_S = math.radians(354.0)
+#: The XM430's commanded velocity limit (the firmware's default limit, protocol/robot.toml).
+VEL_LIMIT_RAD_S = DEFAULT_VEL_LIMIT_RAD_S
 #: Current drawn per rad of tracking error, plus the idle current (rough).
 AMP_PER_RAD = 1.2
 IDLE_CURRENT_A = 0.05

@@ -30,11 +30,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pengu.constants import N_JOINTS
 from pengu.link.transport import PtyMaster, open_pty
 
-N_JOINTS = 5
 #: What SITL reports at boot in info: every servo found, IMU ok and calibrated.
-BOOT_SERVOS_FOUND = 0b11111
+BOOT_SERVOS_FOUND = (1 << N_JOINTS) - 1
 BOOT_IMU_CALIBRATION = (3, 3, 3, 3)
 
 
