@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pengu.constants import CONTROL_RATE_HZ
+
 from pengu.errors import SimError
 
 
@@ -63,7 +65,7 @@ def render_strip(model, qpos, out_png, n: int = 6, camera: str = "side", width: 
     return out
 
 
-def render_video(model, qpos, out, fps: int = 30, control_rate_hz: float = 100.0, camera: str = "side",
+def render_video(model, qpos, out, fps: int = 30, control_rate_hz: float = float(CONTROL_RATE_HZ), camera: str = "side",
                  width: int = 480, height: int = 360) -> Path:
     """A video of the recorded qpos (T, nq) at control_rate_hz, real time, as .gif or .mp4."""
     from PIL import Image

@@ -37,6 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pengu.constants import JOINTS
+
 TICKS_PER_REV = 4096                       # XM430 position resolution
 RAD_PER_TICK = 2.0 * math.pi / TICKS_PER_REV
 TORQUE_CONSTANT_NM_A = 4.1 / 2.3           # XM430-W350: 4.1 N·m stall / 2.3 A stall (12 V)
@@ -46,9 +48,10 @@ SERVO_TEMPERATURE_C = 35.0
 # sensordata names (model/pengu.xml); the runner looks their addresses up.
 IMU_QUAT = "imu_quat"
 IMU_GYRO = "imu_gyro"
-POS_SENSORS = ("torso_roll_pos", "hip_l_pos", "hip_r_pos", "leg_l_pos", "leg_r_pos")
-VEL_SENSORS = ("torso_roll_vel", "hip_l_vel", "hip_r_vel", "leg_l_vel", "leg_r_vel")
-FRC_SENSORS = ("torso_roll_frc", "hip_l_frc", "hip_r_frc", "leg_l_frc", "leg_r_frc")
+# Each servo joint's sensors are named after it (model/__init__.py: names derive from each other).
+POS_SENSORS = tuple(f"{j}_pos" for j in JOINTS)
+VEL_SENSORS = tuple(f"{j}_vel" for j in JOINTS)
+FRC_SENSORS = tuple(f"{j}_frc" for j in JOINTS)
 
 
 @dataclass(frozen=True)

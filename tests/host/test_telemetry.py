@@ -14,9 +14,11 @@ import pytest
 from pengu.errors import PenguError
 from pengu.protocol import codec
 from pengu.protocol import generated as g
-from pengu.telemetry.export import columns, export, load, quat_to_roll_pitch
+from pengu.telemetry.export import columns, export, load
 from pengu.telemetry.logfile import Kind, LogFormatError, LogReader, LogWriter
 
+# Written out on purpose: the exported column names are a file format, checked
+# independently of pengu.constants.
 JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
 
 
@@ -140,6 +142,12 @@ def test_plot(tmp_path):
     assert (tmp_path / "a.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_quat_to_roll_pitch():
-    r, p = quat_to_roll_pitch(math.cos(0.2), 0.0, math.sin(0.2), 0.0)
-    assert abs(r) < 1e-12 and p == pytest.approx(0.4)
+def test_export_takes_roll_and_pitch_from_the_quaternion(tmp_path):
+    """A torso pitched 0.4 rad (quaternion about y): the export's imu_pitch_rad is 0.4, roll 0."""
+    m = g.Telemetry(time_ms=1000, state=g.State.WALKING, quat=(math.cos(0.2), 0.0, math.sin(0.2), 0.0))
+    p = tmp_path / "pitch.plog"
+    with LogWriter(p, {"port": "test"}) as w:
+        w.write(Kind.RX, bytes([g.Telemetry.ID]) + (0).to_bytes(2, "little") + codec.encode(m), 1e9)
+    cols, _ = load(p)
+    assert cols["imu_pitch_rad"][0] == pytest.approx(0.4, abs=1e-6)
+    assert abs(cols["imu_roll_rad"][0]) < 1e-6

@@ -16,15 +16,20 @@ from click.testing import CliRunner
 
 from pengu.cli.main import cli
 from pengu.protocol import codegen
+from pengu.protocol import robot_codegen as rcg
 from pengu.protocol.schema import REPO_ROOT
 
-GENERATED = [codegen.CPP_HEADER, codegen.PY_TABLE, codegen.README, codegen.VECTORS, codegen.BAD_VECTORS]
+#: Generated from the schema (whose hash they carry) ...
+SCHEMA_GENERATED = [codegen.CPP_HEADER, codegen.PY_TABLE, codegen.README, codegen.VECTORS, codegen.BAD_VECTORS]
+#: ... and from the robot constants.
+ROBOT_GENERATED = [rcg.CPP_HEADER, rcg.PY_MODULE, rcg.MJCF]
+GENERATED = SCHEMA_GENERATED + ROBOT_GENERATED
 
 
 @pytest.fixture
 def tree(tmp_path: Path) -> Path:
-    """A copy of the schema and every generated file, laid out like the repository."""
-    for rel in ["protocol/schema.toml", *GENERATED]:
+    """A copy of the schema, the robot constants and every generated file, laid out like the repository."""
+    for rel in ["protocol/schema.toml", "protocol/robot.toml", *GENERATED]:
         dst = tmp_path / rel
         dst.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(REPO_ROOT / rel, dst)
@@ -52,7 +57,8 @@ def test_generation_is_deterministic():
     b = codegen.generate()
     assert a == b
     for rel, text in a.items():
-        assert codegen.HEADER_LINE in text, rel
+        mark = {rcg.MJCF: rcg.MJCF_MARK, rcg.CPP_HEADER: rcg.HEADER_LINE, rcg.PY_MODULE: rcg.HEADER_LINE}
+        assert mark.get(rel, codegen.HEADER_LINE) in text, rel
         assert "20" + "26-" not in text  # no dates
         assert text.endswith("\n")
 
@@ -65,6 +71,8 @@ def test_check_fails_after_hand_edit(tree, rel):
     lines.insert(len(lines) // 2, " \n" if rel.endswith((".h", ".py", ".md")) else "")
     if rel == codegen.README:
         edited = text.replace("| `set_gait` |", "| `set-gait` |", 1)
+    elif rel == rcg.MJCF:  # a hand edit of a servo's range: the MJCF disagrees with the robot constants
+        edited = text.replace('joint="hip_l" ctrlrange="-1.4 1.7"', 'joint="hip_l" ctrlrange="-1.4 1.8"', 1)
     elif rel.endswith(".json"):
         edited = text.replace('"seq": 0', '"seq": 1', 1) if '"seq": 0' in text else text.replace('"frames": 1', '"frames": 2', 1)
     else:
@@ -87,7 +95,7 @@ def test_check_fails_after_schema_change_without_regeneration(tree):
     schema.write_text(text.replace("min = 0.2, max = 2.5", "min = 0.2, max = 2.6"), encoding="utf-8")
     r = run("check", "--root", str(tree))
     assert r.exit_code != 0
-    for rel in GENERATED:
+    for rel in SCHEMA_GENERATED:
         assert f"stale: {rel}" in r.output, rel  # the hash changes, so every file does
     assert run("gen", "--root", str(tree)).exit_code == 0
     assert run("check", "--root", str(tree)).exit_code == 0

@@ -25,13 +25,15 @@ from __future__ import annotations
 import copy
 import struct
 
+from pengu.constants import DEFAULT_SERVO_IDS
+
 from . import control_table as ct
 from . import packets as pk
 from .servo import XM430
 
 
 class XM430Chain:
-    def __init__(self, ids=(1, 2, 3, 4, 5), input_voltage_v: float = 12.0, *, baud: int = 1_000_000,
+    def __init__(self, ids=DEFAULT_SERVO_IDS, input_voltage_v: float = 12.0, *, baud: int = 1_000_000,
                  return_delay: int = 250, positions=None, boot_s: float = 0.0,
                  temperature_c: float = 30.0):
         """Servos ``ids`` configured at ``baud`` (the firmware's 1 Mbps by default;
