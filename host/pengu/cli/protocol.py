@@ -1,4 +1,4 @@
-"""`pengu protocol`: generate and check the wire-protocol code from protocol/schema.toml."""
+"""`pengu protocol`: generate and check the code generated from protocol/schema.toml and protocol/robot.toml."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -41,7 +41,9 @@ _ROOT_OPT = click.option(
 @click.group()
 def protocol() -> None:
     """Generate and check the wire-protocol code (C++ header, Python table,
-    README table, golden vectors) from protocol/schema.toml."""
+    README table, golden vectors) from protocol/schema.toml, and the robot
+    constants (robot_gen.h, pengu/constants.py, the MJCF servo ranges) from
+    protocol/robot.toml."""
 
 
 @protocol.command()
@@ -63,7 +65,7 @@ def gen(root: str | None) -> None:
 @protocol.command()
 @_ROOT_OPT
 def check(root: str | None) -> None:
-    """Exit non-zero, naming each stale file, when generated files differ from the schema."""
+    """Exit non-zero, naming each stale file, when generated files differ from the schema or the robot constants."""
     from pengu.protocol import codegen
 
     stale = codegen.check(root=_root(root))
