@@ -41,7 +41,7 @@ public:
     static constexpr uint32_t kRebootTimeoutUs = 2000;
     static constexpr uint8_t kReturnDelay2us = 10;        // Return Delay Time: 20 us (factory 500 us), as `pengu servo set-return-delay`
     static constexpr uint8_t kBusWatchdog20ms = 5;        // 100 ms without a goal write stops the servo
-    static constexpr uint16_t kHwRecheckTicks = 100;      // a standing alert is read again once a second
+    static constexpr uint16_t kHwRecheckTicks = kControlRateHz;  // a standing alert is read again once a second
     static constexpr uint8_t kTorqueOffRepeats = 3;       // torque-off sync writes sent again on the next cycles
 
     ServoSupervisor();

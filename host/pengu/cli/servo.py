@@ -10,7 +10,7 @@ from __future__ import annotations
 import click
 
 from pengu.cli.ports import port_option
-from pengu.constants import JOINTS
+from pengu.constants import DEFAULT_SERVO_IDS, JOINTS
 from pengu.errors import InvalidValue, PortError
 
 U2D2_VID_PID = (0x0403, 0x6014)
@@ -174,8 +174,8 @@ def set_return_delay(port: str, baud: int, dxl_ids: tuple[int, ...], delay_us: i
 @baud_option(1_000_000)
 @click.option("--output", "-o", type=click.Path(dir_okay=False), default="pengu-calibration.toml",
               show_default=True, help="Calibration file to write.")
-@click.option("--ids", default=None, help="Servo ids in joint order torso_roll,hip_l,hip_r,leg_l,leg_r "
-              "(default 1,2,3,4,5).")
+@click.option("--ids", default=None, help=f"Servo ids in joint order {','.join(JOINTS)} "
+              f"(default {','.join(map(str, DEFAULT_SERVO_IDS))}).")
 @click.option("--reverse", multiple=True, type=click.Choice(JOINTS),
               help="Joint whose servo turns against the joint's positive sense (repeatable).")
 @click.option("--all-at-once", is_flag=True,
