@@ -148,6 +148,18 @@ class StaleReadme(SchemaError):
     exit_code = 1
 
 
+class RobotConstantsError(SchemaError):
+    """protocol/robot.toml has a value the loader refuses."""
+
+    exit_code = 1
+
+
+class StaleMjcf(SchemaError):
+    """The MJCF lacks a servo actuator the generator has to write the range of."""
+
+    exit_code = 1
+
+
 def all_errors() -> list[type[PenguError]]:
     """Every error class of the tree, base first (for the exit-code table's test)."""
     out: list[type[PenguError]] = []
