@@ -14,8 +14,19 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = (ROOT / "host" / "pengu", ROOT / "sim" / "pengu_sim")
 
 
+def _tree() -> list[type[errors.PenguError]]:
+    """Every class of the error tree that is loaded, base first."""
+    out, todo = [], [errors.PenguError]
+    while todo:
+        cls = todo.pop(0)
+        if cls not in out:
+            out.append(cls)
+            todo.extend(cls.__subclasses__())
+    return out
+
+
 def _codes_in_use() -> set[int]:
-    return {cls.exit_code for cls in errors.all_errors()} | {errors.OK_EXIT, errors.INTERRUPTED_EXIT}
+    return {cls.exit_code for cls in _tree()} | {errors.OK_EXIT, errors.INTERRUPTED_EXIT}
 
 
 def _table_codes(doc: Path) -> list[int]:
@@ -29,7 +40,7 @@ def _table_codes(doc: Path) -> list[int]:
 def test_every_error_class_is_in_errors_py():
     """No module outside pengu.errors subclasses the tree (a class defined
     elsewhere would carry an exit code the table does not see)."""
-    names = {cls.__name__ for cls in errors.all_errors()}
+    names = {cls.__name__ for cls in _tree()}
     outside = []
     for pkg in PACKAGES:
         for path in pkg.rglob("*.py"):
@@ -45,7 +56,7 @@ def test_every_error_class_is_in_errors_py():
 
 
 def test_every_error_class_names_its_exit_code():
-    for cls in errors.all_errors():
+    for cls in _tree():
         assert cls.__module__ == "pengu.errors", cls
         assert "exit_code" in vars(cls), f"{cls.__name__} inherits its exit code instead of naming it"
         assert isinstance(cls.exit_code, int) and 1 <= cls.exit_code <= 125, cls

@@ -158,15 +158,3 @@ class StaleMjcf(SchemaError):
     """The MJCF lacks a servo actuator the generator has to write the range of."""
 
     exit_code = 1
-
-
-def all_errors() -> list[type[PenguError]]:
-    """Every error class of the tree, base first (for the exit-code table's test)."""
-    out: list[type[PenguError]] = []
-    todo: list[type[PenguError]] = [PenguError]
-    while todo:
-        cls = todo.pop(0)
-        if cls not in out:
-            out.append(cls)
-            todo.extend(cls.__subclasses__())
-    return out
