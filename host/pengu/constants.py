@@ -29,7 +29,7 @@ DEFAULT_LEG_AMP_DEG = 70.0
 DEFAULT_HIP_AMP_DEG = 12.0
 DEFAULT_HIP_OFFSET_DEG = 30.0
 DEFAULT_TORSO_AMP_DEG = 4.0
-DEFAULT_TORSO_PHASE_DEG = -60.0
+DEFAULT_TORSO_PHASE_DEG = -50.0
 DEFAULT_RAMP_S = 2.0
 #: ... and as its set_gait fields (SI) but `gait`.
 DEFAULT_GAIT_SI: dict[str, float] = {
@@ -39,7 +39,7 @@ DEFAULT_GAIT_SI: dict[str, float] = {
     'hip_amp_rad': 0.20943951023931956,
     'hip_offset_rad': 0.5235987755982988,
     'torso_amp_rad': 0.06981317007977318,
-    'torso_phase_rad': -1.0471975511965976,
+    'torso_phase_rad': -0.8726646259971648,
     'ramp_s': 2.0,
 }
 

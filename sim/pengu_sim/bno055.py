@@ -59,6 +59,7 @@ from pengu.errors import InvalidValue
 
 _NOISE_SALT = 0xB0055            # separates the IMU's noise from SensorNoise's
 _PHASE_SALT = 0xB0055C10C
+NOISE_BLOCK = 128                 # output samples of noise drawn at once per robot (Bno055Batch)
 
 
 @dataclass(frozen=True)
@@ -125,6 +126,10 @@ class Bno055Batch:
         self.buf = np.zeros((n, self.size, 7))
         self.first = np.full(n, -1, dtype=np.int64)      # first pushed step per robot (-1: none yet)
         self._rows = np.arange(n)
+        # the noise of NOISE_BLOCK output samples, drawn at once per robot (the
+        # same numbers as one draw per read: hash_normal is elementwise)
+        self._noise = np.zeros((n, NOISE_BLOCK, 6))
+        self._noise_j0 = np.full(n, -1, dtype=np.int64)
         self._gyro_sigma = math.radians(imu.gyro_noise_deg_s)
         self._quat_sigma = math.radians(imu.orientation_noise_deg)
 
@@ -146,10 +151,22 @@ class Bno055Batch:
         self.buf[dst] = self.buf[src]
         self.first[dst] = self.first[src]
 
-    def read(self, step_now: int, ids: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """(quat (k, 4), gyro (k, 3)) the firmware reads at physics step step_now (k = len(ids))."""
+    def _noise_of(self, ids: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """(len(ids), 6) standard normals of output sample j of each robot (quat 3, gyro 3)."""
         from pengu_sim.sensors import hash_normal
 
+        j0 = self._noise_j0[ids]
+        miss = (j0 < 0) | (j < j0) | (j >= j0 + NOISE_BLOCK)
+        if miss.any():
+            r, start = ids[miss], j[miss]
+            jj = (start[:, None] + np.arange(NOISE_BLOCK)[None, :]).ravel()
+            g = hash_normal(self.seed ^ _NOISE_SALT, np.repeat(self.streams[r], NOISE_BLOCK), jj, 6)
+            self._noise[r] = g.reshape(r.size, NOISE_BLOCK, 6)
+            self._noise_j0[r] = start
+        return self._noise[ids, j - self._noise_j0[ids]]
+
+    def read(self, step_now: int, ids: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(quat (k, 4), gyro (k, 3)) the firmware reads at physics step step_now (k = len(ids))."""
         ids = self._rows if ids is None else np.asarray(ids)
         phase = self.phase[ids]
         j = np.floor_divide(step_now - phase, self.period)         # latest output sample
@@ -158,7 +175,7 @@ class Bno055Batch:
         quat, gyro = raw[:, 0:4], raw[:, 4:7]
         imu = self.imu
         if self._quat_sigma or self._gyro_sigma:
-            g = hash_normal(self.seed ^ _NOISE_SALT, self.streams[ids], np.maximum(j, 0), 6)
+            g = self._noise_of(ids, np.maximum(j, 0))
             if self._quat_sigma:   # quat ⊗ a small rotation (half-angle vector h), exact to O(angle³)
                 h = (0.5 * self._quat_sigma) * g[:, 0:3]
                 c = 1.0 / np.sqrt(1.0 + (h * h).sum(axis=1))

@@ -110,20 +110,24 @@ def lowest_vertex(verts: np.ndarray, pos: np.ndarray, mat: np.ndarray) -> np.nda
     return pos + (r @ v[..., None])[..., 0]
 
 
-def mesh_support(verts: np.ndarray, pos: np.ndarray, mat: np.ndarray, floor_z: float):
+def mesh_support(verts: np.ndarray, pos: np.ndarray, mat: np.ndarray, floor_z: float, centre: bool = True):
     """(lowest point (n, 3), centre of support (n, 3)) of a mesh foot on a horizontal floor.
 
     verts: (V, 3) in the geom frame; pos: (n, 3); mat: (n, 9) row-major. The centre of
     support is the depth-weighted mean of the vertices below the floor (MuJoCo's
     mesh–plane contact presses at those; the soft contact's force grows with the
-    depth), or the lowest vertex when none is below.
+    depth), or the lowest vertex when none is below. centre=False skips it (the
+    lowest point twice; the foot-force sensors give the load without it).
     """
     r = mat.reshape(-1, 3, 3)
     z = pos[:, 2:3] + r[:, 2, :] @ verts.T             # (n, V) world z of every vertex: one GEMM
     low_v = verts[np.argmin(z, axis=1)]
-    depth = np.maximum(floor_z - z, 0.0)
-    w = depth.sum(axis=1, keepdims=True)
-    cop_v = np.where(w > 0, (depth @ verts) / np.where(w > 0, w, 1.0), low_v)
+    if centre:
+        depth = np.maximum(floor_z - z, 0.0)
+        w = depth.sum(axis=1, keepdims=True)
+        cop_v = np.where(w > 0, (depth @ verts) / np.where(w > 0, w, 1.0), low_v)
+    else:
+        cop_v = low_v   # one product for both, so the lowest point is the same to the last bit
     pts = pos[:, :, None] + r @ np.stack([low_v, cop_v], axis=2)   # (n, 3, 2)
     return pts[:, :, 0], pts[:, :, 1]
 
@@ -219,9 +223,11 @@ class GaitProbe:
             cop = low
         else:
             lows, cops = [], []
+            centre = self.force_adr is None or sd is None       # the load from the geometry
             for i, (k, s) in enumerate(zip(self.kinds, self.sizes)):
                 if k == "mesh":
-                    lo, c = mesh_support(self.verts[i], g["foot_pos"][:, i], g["foot_mat"][:, i], self.floor_z)
+                    lo, c = mesh_support(self.verts[i], g["foot_pos"][:, i], g["foot_mat"][:, i], self.floor_z,
+                                         centre)
                 else:
                     lo = c = lowest_point(k, s, g["foot_pos"][:, i], g["foot_mat"][:, i])
                 lows.append(lo)

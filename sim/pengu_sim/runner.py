@@ -105,7 +105,7 @@ from pengu_sim.trace import PlanarTrace
 VELOCITY_READINGS = ("peak_to_peak", "literal", "hips_only", "simulated", "firmware")
 
 # Gait R roll target defaults (the firmware's, protocol/robot.toml [default_gait]):
-# 4 deg toward the stance leg, leading its extension by 60 deg so the torso is
+# 4 deg toward the stance leg, leading its extension by 50 deg so the torso is
 # over the stance foot as it takes the weight (model/README.md "Gait R"); the
 # trial's amplitude ramp (protocol/robot.toml [sim_trial]).
 TORSO_AMP_DEG = constants.DEFAULT_TORSO_AMP_DEG

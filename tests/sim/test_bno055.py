@@ -134,3 +134,16 @@ def test_bad_parameters():
         Bno055(output_rate_hz=0.0)
     with pytest.raises(ValueError, match="phase_s"):
         Bno055(phase_s=0.02)
+
+
+def test_the_noise_drawn_in_blocks_is_the_noise_of_one_draw_per_read():
+    """Bno055Batch draws NOISE_BLOCK output samples of noise at once per robot: the same
+    numbers, bit for bit, as one hash_normal draw per read, whichever robots are read."""
+    from pengu_sim.bno055 import _NOISE_SALT, NOISE_BLOCK, Bno055, Bno055Batch
+    from pengu_sim.sensors import hash_normal
+
+    b = Bno055Batch(Bno055(), 7, 0.001, seed=3, streams=np.arange(7, dtype=np.uint64) * 977)
+    for step in range(0, 30 * NOISE_BLOCK, 10):
+        ids = np.arange(7) if step % 30 else np.array([1, 4, 6])
+        j = np.maximum(np.floor_divide(step - b.phase[ids], b.period), 0)
+        assert np.array_equal(b._noise_of(ids, j), hash_normal(b.seed ^ _NOISE_SALT, b.streams[ids], j, 6)), step

@@ -100,8 +100,8 @@ def test_documented_walker(name):
     stride, single support >= 10 % of the cycle, <= 4 contact changes per foot per stride,
     Gait U torso world roll <= 4 deg RMS, Gait R torso leaning toward the loaded foot >= 75 %
     of single-load time, torso goal at its clamp < 5 % of ticks. Measured (slice sweep and this
-    rollout): clearance 21 mm, single support 0.95-0.96, 2.0 changes, C1 roll 1.0 deg RMS,
-    C6 lean 0.88, clamp 0 %, penetration 3.3-3.9 mm at impacts.
+    rollout): clearance 21 mm, single support 0.95-0.96, 2.0-2.5 changes, C1 roll 1.0 deg RMS,
+    C6 lean 0.86, clamp 0 %, penetration 3.3-4.0 mm at impacts.
     """
     cfg, mu, *p = WALKERS[name]
     rows = rollout_batch(cfg, mu, **_inputs([p]))
@@ -184,7 +184,8 @@ def test_sweep_manifest_records_the_trial_conditions(tmp_path):
 def test_default_gait_walks_in_every_configuration_whatever_the_seed():
     """The firmware's default gait (1.60 Hz, 240 deg, 70/12/30 deg) succeeds in all six
     configurations at mu = 0.1 for other seeds of the IMU noise and pose perturbation
-    (docs/walkers.md: 60 of 60 over seeds 0-9, 0.085-0.116 m/s). The noise streams are
+    (docs/walkers.md: 59 of 60 over seeds 0-9 — C1 with seed 2 falls — 0.085-0.109 m/s;
+    seeds 1 and 3 were chosen before that measurement, with the 60 deg lead). The noise streams are
     keyed by the exact inputs, so the grid's values are used, not the firmware's float32."""
     from pengu import _shim
 

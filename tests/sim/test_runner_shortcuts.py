@@ -18,7 +18,8 @@ from pengu_sim.schedule import trial_schedule
 # turns round on the spot for 13 s without falling (heading error ~180 deg)
 GAITS = dict(f_hz=[1.6, 1.65, 1.9, 1.25], hip_phase_deg=[240, 260, 90, 350],
              leg_amp_deg=[70, 70, 130, 130], hip_amp_deg=[12, 12, 28, 28],
-             hip_offset_deg=[30, 30, 40, 25])
+             hip_offset_deg=[30, 30, 40, 25],
+             torso_amp_deg=4.0, torso_phase_deg=-60.0)   # pinned: the noise streams are keyed by them
 SPIN = 3
 
 

@@ -47,7 +47,7 @@ constexpr float kDefaultLegAmpRad = 70.0f * kDegToRad;
 constexpr float kDefaultHipAmpRad = 12.0f * kDegToRad;
 constexpr float kDefaultHipOffsetRad = 30.0f * kDegToRad;
 constexpr float kDefaultTorsoAmpRad = 4.0f * kDegToRad;
-constexpr float kDefaultTorsoPhaseRad = -60.0f * kDegToRad;
+constexpr float kDefaultTorsoPhaseRad = -50.0f * kDegToRad;
 constexpr float kDefaultRampS = 2.0f;
 
 // Default safety limits (set_limits fields); the velocity limit is also the
