@@ -327,6 +327,53 @@ def shared_settle_saving(evaluator: str, batch: int) -> dict:
     return {"saved_steps": saved_rollouts * per * groups, "calls": calls * groups, "shared_steps_per_call": per}
 
 
+def unit_sample(k: int, seed: int, evaluator: str, grid=None) -> dict:
+    """The paper grid's CPU-hours with the shortcuts, measured on whole work units
+    run exactly as the sweep runs them (pengu_sim.sweep.engine.run_task, its batch
+    and shortcuts): k units drawn per A_leg value (the velocity shortcut keeps a
+    share of a plane that depends on A_leg only), at random configurations, μ, A_hip
+    and offsets; CPU-hours = Σ over A_leg of the mean CPU-seconds of its units ×
+    the paper grid's units of that A_leg. Unlike the step-count estimate this
+    includes the runner's per-call and per-tick Python work at the real call sizes.
+    grid: another grid instead of the paper grid (tests).
+    """
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    import numpy as np
+
+    from pengu_sim.sweep import engine
+    from pengu_sim.sweep import evaluator as ev
+    from pengu_sim.sweep import shortcuts
+    from pengu_sim.sweep.grid import PAPER, split_batches
+
+    grid = grid or PAPER
+    crit = ev.criteria_to_dict(ev.make_criteria(evaluator))
+    on = tuple(shortcuts.active(evaluator, crit, simulate_all=False))
+    rng = np.random.default_rng(seed + 31337)
+    by_leg: dict = {}
+    for u in grid.units():
+        by_leg.setdefault(u.leg_amp_deg, []).append(u)
+    total_s = cpu_s = 0.0
+    per_leg, rollouts = {}, 0
+    for leg, units in sorted(by_leg.items()):
+        times = []
+        for i in rng.choice(len(units), size=min(k, len(units)), replace=False):
+            u = units[int(i)]
+            inputs = u.inputs(grid)
+            if evaluator == ev.REAL:
+                engine._model(u.config, u.mu)     # built once per process and (config, μ) in a sweep
+            c0 = time.process_time()
+            for a, b in split_batches(grid.plane_size, engine.DEFAULT_BATCH):
+                cols, _, _ = engine.run_task(evaluator, crit, u.config, u.mu,
+                                             {name: v[a:b] for name, v in inputs.items()}, on)
+                rollouts += int(np.asarray(cols["simulated"]).sum()) if "simulated" in cols else b - a
+            times.append(time.process_time() - c0)
+        per_leg[float(leg)] = round(float(np.mean(times)), 3)
+        cpu_s += float(np.sum(times))
+        total_s += float(np.mean(times)) * len(units)
+    return {"units": sum(min(k, len(v)) for v in by_leg.values()), "simulated_rollouts": rollouts,
+            "cpu_s": round(cpu_s, 1), "paper_cpu_hours": total_s / 3600, "cpu_s_per_unit_by_leg_amp": per_leg}
+
+
 def _parallel(fn, args_list: list[tuple]) -> list[dict]:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
@@ -341,7 +388,7 @@ def _best(results: list[dict]) -> dict:
 
 
 def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, evaluator: str,
-              seed: int = 1, repeat: int = 3, exit_sample: int = 48, kept: int = 96) -> dict:
+              seed: int = 1, repeat: int = 3, exit_sample: int = 48, kept: int = 96, units: int = 1) -> dict:
     from pengu_sim.sweep import evaluator as ev
     from pengu_sim.sweep.engine import DEFAULT_BATCH, n_workers
     from pengu_sim.sweep.grid import PAPER
@@ -408,6 +455,7 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
     paper_steps_velocity = PAPER.n_rollouts * (1.0 - skip_frac) * kept_mean
     shared = shared_settle_saving(evaluator, DEFAULT_BATCH)
     paper_steps_short = paper_steps_velocity - shared["saved_steps"]
+    measured = _parallel(unit_sample, [(units, seed, evaluator)])[0] if units > 0 else None
     return {
         "config": config, "mu": mu, "evaluator": evaluator, "cores": w,
         "full_steps_per_rollout": full,
@@ -444,6 +492,9 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
         "paper_cpu_hours_full": round(paper_steps / per_cpu / 3600, 1),
         "paper_cpu_hours_shortcuts": round(paper_steps_short / per_cpu / 3600, 1),
         "paper_cpu_hours_velocity_shortcut_only": round(paper_steps_velocity / per_cpu / 3600, 1),
+        # whole units run as the sweep runs them (unit_sample)
+        "paper_cpu_hours_shortcuts_from_units": round(measured["paper_cpu_hours"], 1) if measured else None,
+        "unit_sample": measured,
         "shared_settle_saved_steps": shared["saved_steps"],
         "shared_settle_saving_frac": round(shared["saved_steps"] / paper_steps_velocity, 4) if paper_steps_velocity else 0.0,
         "paper_wall_hours_on_this_machine_shortcuts": round(paper_steps_short / run_w_total / 3600, 1),
@@ -479,16 +530,19 @@ CONFIG_CHOICES = ["C1", "C2", "C3", "C4", "C5", "C6"]
               help="Rollouts drawn from the part of the paper grid the velocity shortcut keeps (all configs "
                    "and μ), with the early-exit sample's kept rows, for the CPU-hours with the shortcut; "
                    "0 = those rows alone.")
+@click.option("--unit-sample", type=click.IntRange(0, 720), default=1, show_default=True,
+              help="Whole paper-grid units per A_leg value run as the sweep runs them (shortcuts on) for the "
+                   "measured CPU-hours with the shortcuts; 0 = skip.")
 @click.option("--repeat", type=click.IntRange(1, 100), default=3, show_default=True,
               help="1-core measurements, alternating bare and runner; the best of each counts.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
 @click.option("--evaluator", hidden=True, default=None)
-def bench(config, mu, n, bare_steps, workers, seed, exit_sample, kept_sample, repeat, as_json, evaluator):
+def bench(config, mu, n, bare_steps, workers, seed, exit_sample, kept_sample, unit_sample, repeat, as_json, evaluator):
     """Runner throughput against bare MuJoCo stepping (mj_step in C), 1 → all cores."""
     from pengu_sim.sweep import evaluator as ev
 
     r = run_bench(config.upper(), mu, n, bare_steps, workers, evaluator or ev.REAL, seed, repeat, exit_sample,
-                  kept_sample)
+                  kept_sample, unit_sample)
     if as_json:
         click.echo(json.dumps(r))
         return
@@ -532,6 +586,11 @@ def bench(config, mu, n, bare_steps, workers, seed, exit_sample, kept_sample, re
             f"({r['paper_cpu_hours_full']:,.1f} with --simulate-all), "
             f"≈ {r['paper_wall_hours_on_this_machine_shortcuts']:,.1f} h on this machine; kept rollouts "
             f"{r['kept_steps_per_rollout']:,.0f} steps each ({r['sample_kept_rollouts']} kept in the sample)")
+    if r["unit_sample"]:
+        u = r["unit_sample"]
+        c.print(f"measured on {u['units']} whole paper-grid units run as the sweep runs them "
+                f"({u['simulated_rollouts']} rollouts simulated, {u['cpu_s']:.0f} CPU-s): "
+                f"≈ {r['paper_cpu_hours_shortcuts_from_units']:,.1f} CPU-hours with the shortcuts")
     click.echo(f"ratio runner/bare per core: {r['runner_over_bare']:.3f} (bare standing still)")
     if r["runner_over_bare_same_motion"]:
         click.echo(f"ratio runner/bare per core, same motion: {r['runner_over_bare_same_motion']:.3f} "

@@ -111,7 +111,7 @@ VELOCITY_READINGS = ("peak_to_peak", "literal", "hips_only", "simulated", "firmw
 TORSO_AMP_DEG = constants.DEFAULT_TORSO_AMP_DEG
 TORSO_PHASE_DEG = constants.DEFAULT_TORSO_PHASE_DEG
 RAMP_S = constants.SIM_TRIAL_RAMP_S
-CHUNK = 256
+CHUNK = 640     # rollouts stepped together at most (memory: ~0.2 MB of traces each)
 #: early_stop ends a rollout whose flight is longer than this: the longest
 #: flight rule any report needs (pengu_sim.report.analysis.FLIGHT_THRESHOLDS_S)
 DECIDED_FLIGHT_S = 0.1

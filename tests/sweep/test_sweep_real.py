@@ -74,10 +74,10 @@ def test_real_design_columns_do_not_depend_on_the_batch(smoke_dir, tmp_path):
 
 def test_bench_prints_the_ratio_with_the_real_runner():
     r = pengu("sim", "bench", "--n", "2", "--bare-steps", "3000", "--repeat", "1", "--exit-sample", "2",
-              "--kept-sample", "0", "--workers", "2")
+              "--kept-sample", "0", "--unit-sample", "0", "--workers", "2")
     assert "ratio runner/bare per core:" in r.stdout and "with the sweep's shortcut (82.4 %" in r.stdout
     b = json.loads(pengu("sim", "bench", "--n", "2", "--bare-steps", "3000", "--repeat", "1",
-                         "--exit-sample", "0", "--kept-sample", "3", "--workers", "1", "--json").stdout)
+                         "--exit-sample", "0", "--kept-sample", "3", "--unit-sample", "0", "--workers", "1", "--json").stdout)
     # the shortcut's figures: the exact skipped share, 3 kept rollouts, CPU-hours from them
     assert b["analytic_skip_frac"] == round(1 - 39 / 221, 6) and b["sample_kept_rollouts"] == 3
     assert b["paper_cpu_hours_full"] == b["paper_cpu_hours"]
@@ -86,10 +86,10 @@ def test_bench_prints_the_ratio_with_the_real_runner():
     assert abs(b["paper_cpu_hours_velocity_shortcut_only"] - expect) <= 0.06 + 1e-3 * expect
     # the shared settle: the first 1 s of the settle (1000 steps) once per runner call of kept rows
     # instead of once per kept row; the paper grid's 5,728,320 rows make 9,360 planes of 612 rows,
-    # cut into 5 calls each, and every call of a plane with kept rows keeps at least one
+    # each one runner call (--batch 640); 7 of the 13 A_leg values (<= 100 deg) keep rows
     saved = b["shared_settle_saved_steps"]
     kept_rows = round(b["paper_rollouts"] * 39 / 221)
-    assert (kept_rows - 5 * 9360) * 1000 <= saved < kept_rows * 1000
+    assert saved == (kept_rows - 9360 * 7 // 13) * 1000
     expect_all = (kept_steps - saved) / b["runner_steps_per_cpu_s_per_core"] / 3600
     assert abs(b["paper_cpu_hours_shortcuts"] - expect_all) <= 0.06 + 1e-3 * expect_all
     assert 0.05 < b["runner_over_bare"] < 5 and b["paper_cpu_hours"] > 0
@@ -97,3 +97,21 @@ def test_bench_prints_the_ratio_with_the_real_runner():
     assert 0.05 < b["runner_over_bare_same_motion"] < 5
     assert b["same_motion_max_final_qpos_dev"] == 0.0
     assert b["evaluator"] == "pengu_sim.runner:rollout_batch"
+
+
+def test_bench_unit_sample_runs_whole_units_as_the_sweep_does():
+    """The measured paper-grid cost: whole units through the sweep's run_task with its shortcuts;
+    the CPU-hours are the per-A_leg mean CPU-seconds times that A_leg's units. A unit whose rows
+    all fail the velocity criterion simulates nothing."""
+    from pengu_sim.bench import unit_sample
+    from pengu_sim.sweep import evaluator as ev
+    from pengu_sim.sweep.grid import Grid
+
+    g = Grid(configs=("C1", "C6"), mu=(0.3,), f_hz=(1.6, 1.75), hip_phase_deg=(240.0, 250.0),
+             leg_amp_deg=(70.0, 130.0), hip_amp_deg=(12.0,), hip_offset_deg=(30.0,))
+    r = unit_sample(1, 0, ev.REAL, grid=g)
+    assert r["units"] == 2
+    assert r["simulated_rollouts"] == 2      # A_leg 70 keeps f 1.60 only (2 phases); A_leg 130 keeps none
+    by = r["cpu_s_per_unit_by_leg_amp"]
+    assert set(by) == {70.0, 130.0} and by[70.0] > 10 * by[130.0]
+    assert abs(r["paper_cpu_hours"] - 2 * (by[70.0] + by[130.0]) / 3600) < 1e-3 / 3600 * 4

@@ -33,7 +33,11 @@ from .lock import FolderLock
 ROBUST_RULE = ("4-neighbourhood in the f x hip-phase plane (±1 f step, ±1 phase step); "
                "hip phase circular when the swept phases close the circle; "
                "f (and a non-circular phase axis) edges need only the neighbours that exist")
-DEFAULT_BATCH = 128
+#: rollouts per runner call: a whole paper plane (612) in one, so the runner's
+#: per-tick Python work and the shared settle are amortised over the plane's
+#: kept rows (measured: 6 % less CPU per kept rollout than calls of 128 on a
+#: paper plane; ~0.2 MB of traces per rollout, ~130 MB per worker)
+DEFAULT_BATCH = 640
 
 
 @dataclass
