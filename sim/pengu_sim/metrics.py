@@ -154,16 +154,15 @@ def trace_metrics(tr, roll_tr, k_m0, k_end, f, dtc, n_w):
 
 def off_spell_lengths(off: np.ndarray) -> np.ndarray:
     """Per sample of a (n, T) bool array: the length of the off-spell it belongs to (0 where on)."""
+    off = np.asarray(off, dtype=bool)
     n, t = off.shape
-    prev = np.zeros_like(off)
-    prev[:, 1:] = off[:, :-1]
-    start = off & ~prev
-    it = np.int32 if n * (t + 1) < 2**31 else np.int64
-    rid = np.cumsum(start, axis=1, dtype=it)
-    gid = np.where(off, rid + (np.arange(n, dtype=it) * it(t + 1))[:, None], it(0))
-    counts = np.bincount(gid.ravel(), minlength=n * (t + 1))
-    counts[0] = 0
-    return np.where(off, counts[gid], 0)
+    edge = np.zeros((n, 1), dtype=np.int8)
+    d = np.diff(np.concatenate([edge, off.view(np.int8), edge], axis=1), axis=1).ravel()   # (n, t + 1)
+    # the padding ends every row's last spell, so spells never join across rows
+    lengths = np.flatnonzero(d == -1) - np.flatnonzero(d == 1)
+    out = np.zeros((n, t), dtype=np.int64)
+    out[off] = np.repeat(lengths, lengths)      # the True samples in row-major order, spell by spell
+    return out
 
 
 def support_fractions(contact: np.ndarray, s0: int, s_end: np.ndarray, max_gap: int) -> dict:

@@ -504,11 +504,14 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
             c_ds[ids] += (cl & crr).sum(1); c_ss[ids] += (cl ^ crr).sum(1)
             fl = ~cl & ~crr
             c_fl[ids] += fl.sum(1); c_tot[ids] += sub
-            r = run[ids]; m = maxrun[ids]
-            for s in range(sub):
-                r = np.where(fl[:, s], r + 1, 0)
-                m = np.maximum(m, r)
-            run[ids] = r; maxrun[ids] = m
+            if fl.any():        # flight is rare: most ticks only reset the runs
+                r = run[ids]; m = maxrun[ids]
+                for s in range(sub):
+                    r = np.where(fl[:, s], r + 1, 0)
+                    m = np.maximum(m, r)
+                run[ids] = r; maxrun[ids] = m
+            else:
+                run[ids] = 0
             vel = rec[:, -1][:, lay.vel]        # servo speeds reached (simulated reading)
             v_ok[ids] += (np.abs(vel) < vmax).all(axis=1)
             v_tot[ids] += 1
