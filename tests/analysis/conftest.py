@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from pengu.analysis.io import write_mocap_c3d, write_power_csv
-from pengu.analysis.synthetic import example_mass_model, synthetic_trial
+from synthetic_trials import example_mass_model, synthetic_trial
 
 
 @pytest.fixture(scope="session")

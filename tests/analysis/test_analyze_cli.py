@@ -38,7 +38,7 @@ def test_trial_errors_exit_nonzero_with_one_line(tmp_path, runner, model, write_
     assert "too short for one stride" in res.output and "Traceback" not in res.output
     # a CSV trial without the left toe marker against the shipped Pengu model of C1
     from pengu.analysis.io import MocapTrial, write_mocap_csv
-    from pengu.analysis.synthetic import synthetic_trial
+    from synthetic_trials import synthetic_trial
 
     tr = synthetic_trial(model).trial
     keep = [i for i, m in enumerate(tr.labels) if m != "TOE_L"]

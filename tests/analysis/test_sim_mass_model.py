@@ -5,9 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("mujoco")
-
-from pengu.analysis.massmodel import CONFIG_COM_RATIO, load_mass_model  # noqa: E402
+from pengu.analysis.massmodel import CONFIG_COM_RATIO, load_mass_model
 
 TOL = 1e-5  # m and kg
 

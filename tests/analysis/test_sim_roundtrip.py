@@ -5,14 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("mujoco")
-_shim = pytest.importorskip("pengu._shim")
-if not hasattr(_shim, "ControllerBatch"):
-    pytest.skip("the shim has no ControllerBatch (rebuild with pip install -e .)", allow_module_level=True)
-
-# Gaits robust for C1 at mu = 0.5 in the slice sweep (f, phase, A_leg, A_hip, offset; docs/walkers.md);
-# the test takes the successful one with the smallest heading error (the least waddle).
-CANDIDATES = [(1.6, 240, 70, 12, 30), (1.6, 220, 70, 12, 30), (1.65, 230, 70, 12, 30), (1.65, 220, 70, 12, 30)]
+# One gait, pinned: C1 at mu = 0.5 walks it straight (docs/walkers.md; heading error
+# under 2 deg in the current model). f, phase, A_leg, A_hip, offset.
+GAIT = (1.6, 240, 70, 12, 30)
 
 
 @pytest.fixture(scope="module")
@@ -22,18 +17,13 @@ def roundtrip(tmp_path_factory):
 
     from pengu.analysis.trial import analyze_trial
 
-    g = np.array(CANDIDATES, dtype=float)
-    rows = rollout_batch("C1", 0.5, f_hz=g[:, 0], hip_phase_deg=g[:, 1], leg_amp_deg=g[:, 2],
-                         hip_amp_deg=g[:, 3], hip_offset_deg=g[:, 4], record=True)
-    ok = np.flatnonzero(rows["success"])
-    if not len(ok):
-        pytest.fail(f"none of the candidate gaits walks in the current model: {CANDIDATES}")
-    i = int(ok[np.argmin(rows["heading_err_max_deg"][ok])])
-    one = {k: (v[i:i + 1] if k != "trace" else {kk: vv[i:i + 1] for kk, vv in v.items()}) for k, v in rows.items()}
+    f, ph, la, ha, ho = GAIT
+    rows = rollout_batch("C1", 0.5, f_hz=[f], hip_phase_deg=[ph], leg_amp_deg=[la], hip_amp_deg=[ha],
+                         hip_offset_deg=[ho], record=True)
+    assert not rows["fell"][0] and rows["success"][0], {k: rows[k][0] for k in ("fell", "fall_time_s", "success")}
     d = tmp_path_factory.mktemp("sim_trial")
-    f, ph, la, ha, ho = CANDIDATES[i]
     info = export_trial("C1", 0.5, d / "trial.c3d", d / "power.csv", f_hz=f, hip_phase_deg=ph, leg_amp_deg=la,
-                        hip_amp_deg=ha, hip_offset_deg=ho, rows=one)
+                        hip_amp_deg=ha, hip_offset_deg=ho, rows=rows)
     res = analyze_trial(info["mocap"], None, info["power"])
     return info, res
 
@@ -47,15 +37,24 @@ def test_com_within_1_mm(roundtrip):
 
 
 def test_forward_speed_matches_the_simulations_own_within_2_percent(roundtrip):
-    """The simulation's own forward speed: DESIGN §3's Σ Δx_fwd / Σ Δt over the strides, computed
-    from MuJoCo's own whole-body COM and torso frame (no markers, no mass model)."""
-    from pengu.analysis.trial import forward_speed
-
+    """The truth is MuJoCo's own whole-body COM (exported beside the files, not read from them):
+    its net displacement between the first and the last stride boundary the analysis found,
+    along the mean torso heading of that window, over the window's duration. For this
+    straight walk that is the forward speed; the analysis reads it from markers and its
+    mass model."""
     info, res = roundtrip
-    ps = res.per_stride
-    truth = forward_speed(info["t_s"], info["com_m"], info["heading_xy"], ps["start_s"], ps["end_s"])
+    t, com, head = info["t_s"], info["com_m"][:, :2], info["heading_xy"]
+    a, b = float(res.per_stride["start_s"][0]), float(res.per_stride["end_s"][-1])
+    assert b - a > 0.8 * (t[-1] - t[0]) - 2.0          # the strides cover the trial (less its ends)
+    disp = np.array([np.interp(b, t, com[:, j]) - np.interp(a, t, com[:, j]) for j in range(2)])
+    inside = (t >= a) & (t <= b)
+    mean_head = head[inside].mean(axis=0)
+    mean_head /= np.linalg.norm(mean_head)
+    truth = float(disp @ mean_head) / (b - a)
+    assert truth > 0.05                                  # it walks forward
+    print("analysis", res.fwd_speed_m_s, "truth", truth)
     assert res.fwd_speed_m_s == pytest.approx(truth, rel=0.02)
-    assert res.fwd_speed_m_s == pytest.approx(truth, rel=1e-3)    # in fact
+    assert res.fwd_speed_m_s == pytest.approx(truth, rel=1e-3)    # in fact (1e-6 when written)
     assert res.stride_freq_hz == pytest.approx(info["row"]["f_hz"], rel=0.01)
 
 
@@ -97,8 +96,9 @@ def test_pengu_sim_run_exports_a_trial_that_pengu_analyze_reads(tmp_path):
 
     runner = CliRunner()
     c3d, csv_ = tmp_path / "run.c3d", tmp_path / "run.csv"
-    res = runner.invoke(cli, ["sim", "run", "--config", "C1", "--mu", "0.5", "--f", "1.6", "--phase", "240",
-                              "--leg-amp", "70", "--hip-amp", "12", "--hip-offset", "30",
+    f, ph, la, ha, ho = GAIT
+    res = runner.invoke(cli, ["sim", "run", "--config", "C1", "--mu", "0.5", "--f", f"{f:g}", "--phase", f"{ph:g}",
+                              "--leg-amp", f"{la:g}", "--hip-amp", f"{ha:g}", "--hip-offset", f"{ho:g}",
                               "--export-mocap", str(c3d), "--export-power", str(csv_), "--json"])
     assert res.exit_code == 0, res.output
     sim = json.loads(res.stdout)
@@ -107,6 +107,6 @@ def test_pengu_sim_run_exports_a_trial_that_pengu_analyze_reads(tmp_path):
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["mass_model"] == "pengu-com1.05" and out["cot"] > 0
-    if not sim["fell"]:
-        print("analysis", out["fwd_speed_m_s"], "sim run", sim["fwd_speed_m_s"])
-        assert out["fwd_speed_m_s"] == pytest.approx(sim["fwd_speed_m_s"], rel=0.02)
+    assert not sim["fell"], sim                       # the pinned gait walks: a fall is a failure
+    print("analysis", out["fwd_speed_m_s"], "sim run", sim["fwd_speed_m_s"])
+    assert out["fwd_speed_m_s"] == pytest.approx(sim["fwd_speed_m_s"], rel=0.02)

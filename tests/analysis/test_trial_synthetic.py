@@ -1,11 +1,11 @@
-"""Trial analysis on synthetic walks with known answers (pengu.analysis.synthetic)."""
+"""Trial analysis on synthetic walks with known answers (tests/doubles/synthetic_trials.py)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
 from pengu.analysis.io import MocapTrial, PowerTrace
-from pengu.analysis.synthetic import synthetic_trial
+from synthetic_trials import synthetic_trial
 from pengu.analysis.trial import analyze_trial
 from pengu.errors import AnalysisError
 

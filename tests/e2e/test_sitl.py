@@ -105,14 +105,26 @@ def test_telemetry_log_export_plot(kinematic, tmp_path):
     assert any(e["to"] == "WALKING" for e in meta["events"])
 
 
-def test_calibration_is_sent(kinematic, tmp_path):
-    from pengu.servo.calibration import Calibration, JointCalibration
+def test_calibration_is_sent_and_applied(kinematic, tmp_path):
+    """The firmware takes the new calibration: its info reports the new servo id map."""
+    from pengu.servo.calibration import DEFAULT_IDS, Calibration, JointCalibration
 
-    cal = Calibration(tuple(JointCalibration(j, i + 1, 0.01 * i, -1 if j == "hip_r" else 1)
-                            for i, j in enumerate(("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r"))))
+    joints = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
+    ids = (11, 12, 13, 14, 15)
+    assert set(ids).isdisjoint(DEFAULT_IDS)
+    before = pengu_json("info", "--port", kinematic.port, "--json")["servo_ids"]
+    assert before == dict(zip(joints, DEFAULT_IDS))
+    cal = Calibration(tuple(JointCalibration(j, ids[i], 0.01 * i, -1 if j == "hip_r" else 1)
+                            for i, j in enumerate(joints)))
     cal.save(tmp_path / "cal.toml")
     out = pengu("servo", "send-calibration", tmp_path / "cal.toml", "--port", kinematic.port)
     assert "sent" in out.stdout
+    after = pengu_json("info", "--port", kinematic.port, "--json")
+    assert after["servo_ids"] == dict(zip(joints, ids)) and after["state"] == "IDLE"
+    # only in IDLE: while walking the firmware refuses it and keeps the map it has
+    pengu("gait", "set", "--port", kinematic.port, "--start")
+    res = pengu("servo", "send-calibration", tmp_path / "cal.toml", "--port", kinematic.port, check=False)
+    assert res.returncode == 5 and "BAD_STATE" in res.stderr, res.stderr
 
 
 def test_watchdog_stops_a_gait_when_the_host_goes_silent(kinematic):

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-shim = pytest.importorskip("pengu._shim", reason="the shim is not built (pip install -e .)")
+from pengu import _shim as shim  # a hard dependency: tests/conftest.py fails the run without it
 
 # enum values (protocol/schema.toml)
 IDLE, STANDING, WALKING, STOPPING, FAULT = range(5)

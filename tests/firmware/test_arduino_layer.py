@@ -7,11 +7,11 @@ the CMSIS SAMD21 registers the watchdog uses): a wrong name, type or argument fa
 checks the board-specific choices the layer must make, and that it stays thin.
 """
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
+from deps import tool
 
 ROOT = Path(__file__).resolve().parents[2]
 ARD = ROOT / "firmware" / "src" / "arduino"
@@ -21,8 +21,7 @@ SOURCES = sorted(ARD.glob("*.cpp"))
 
 @pytest.mark.parametrize("src", SOURCES, ids=lambda p: p.name)
 def test_compiles_against_the_documented_apis(src):
-    if not shutil.which("g++"):
-        pytest.skip("g++ missing")
+    tool("g++", "apt-get install g++ (the shim's build needs a C++17 compiler too)")
     r = subprocess.run(["g++", "-std=gnu++17", "-Wall", "-Wextra", "-Wconversion", "-Wshadow", "-Werror",
                         "-fno-exceptions", "-fno-rtti",
                         f"-I{STUBS}", f"-I{ROOT / 'firmware' / 'include'}", f"-I{ARD}", "-fsyntax-only", str(src)],

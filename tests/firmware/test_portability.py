@@ -1,11 +1,11 @@
 """The portable core builds alone on the host with the project's flags and keeps to its rules
 (no heap, no exceptions, no RTTI, float not double) — docs/ARCHITECTURE.md."""
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
+from deps import tool
 
 ROOT = Path(__file__).resolve().parents[2]
 CORE = sorted((ROOT / "firmware" / "src" / "core").glob("*.cpp"))
@@ -24,16 +24,14 @@ def strip_comments(src: str) -> str:
 
 @pytest.mark.parametrize("src", CORE, ids=lambda p: p.name)
 def test_each_core_file_compiles_alone(src):
-    if not shutil.which("g++"):
-        pytest.skip("g++ missing")
+    tool("g++", "apt-get install g++ (the shim's build needs a C++17 compiler too)")
     r = subprocess.run(["g++", *FLAGS, "-c", str(src), "-o", "/dev/null"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
 
 
 @pytest.mark.parametrize("hdr", HEADERS, ids=lambda p: str(p.relative_to(ROOT / "firmware" / "include")))
 def test_each_header_is_self_contained(hdr, tmp_path):
-    if not shutil.which("g++"):
-        pytest.skip("g++ missing")
+    tool("g++", "apt-get install g++ (the shim's build needs a C++17 compiler too)")
     src = tmp_path / "t.cpp"
     src.write_text(f'#include "{hdr.relative_to(ROOT / "firmware" / "include")}"\n')
     r = subprocess.run(["g++", *FLAGS, "-c", str(src), "-o", "/dev/null"], capture_output=True, text=True)
@@ -71,8 +69,7 @@ def test_one_wire_path_for_the_robot_and_the_shim():
 
 def test_the_trap_error_policy_builds():
     """The build-time alternative of error_policy.h (trap at the first failed HAL call) compiles."""
-    if not shutil.which("g++"):
-        pytest.skip("g++ missing")
+    tool("g++", "apt-get install g++ (the shim's build needs a C++17 compiler too)")
     src = ROOT / "firmware" / "src" / "core" / "servo_supervisor.cpp"
     r = subprocess.run(["g++", *FLAGS, "-DPENGU_ERROR_POLICY_TRAP=1", "-c", str(src), "-o", "/dev/null"],
                        capture_output=True, text=True)

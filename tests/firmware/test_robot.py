@@ -315,11 +315,26 @@ def test_link_watchdog_any_frame_feeds_it():
     assert EV_WATCHDOG in [e["kind"] for _, e in L.take("event")]
 
 
+def _servo_miss_ticks() -> int:
+    """Robot::kServoMissTicks, read from the firmware header (unanswered reads before SERVO_ERROR)."""
+    import re
+    from pathlib import Path
+
+    h = (Path(__file__).resolve().parents[2] / "firmware/include/pengu/robot.h").read_text(encoding="utf-8")
+    return int(re.search(r"kServoMissTicks\s*=\s*(\d+)", h).group(1))
+
+
 def test_silent_servo_faults_while_torque_on():
+    """One servo (hip_r) stops answering: kServoMissTicks - 1 silent ticks are tolerated, the next faults."""
+    n = _servo_miss_ticks()
+    assert n >= 2
     L = Link()
     L.send("stand")
     L.tick(20)
-    L.tick(shim.Robot.__init__ and 5, ok_mask=0b11101)
+    standing = L.r.state
+    L.tick(n - 1, ok_mask=0b11011)
+    assert L.r.state == standing and L.r.fault_flags == 0 and L.r.torque_mask == 0b11111
+    L.tick(1, ok_mask=0b11011)
     assert L.r.state == FAULT and L.r.fault_flags & F_SERVO and L.r.torque_mask == 0
 
 

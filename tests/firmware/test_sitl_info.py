@@ -10,8 +10,6 @@ import time
 
 import pytest
 
-pytest.importorskip("pengu._shim")
-
 
 def pengu(*args, timeout=60):
     return subprocess.run([sys.executable, "-m", "pengu.cli.main", *map(str, args)], capture_output=True, text=True,

@@ -221,7 +221,7 @@ def test_calibrate_output_under_a_file(tmp_path):
 @pytest.fixture()
 def mocap_csv(tmp_path):
     from pengu.analysis.io import write_mocap_csv
-    from pengu.analysis.synthetic import synthetic_trial
+    from synthetic_trials import synthetic_trial
 
     p = tmp_path / "trial.csv"
     write_mocap_csv(p, synthetic_trial(duration_s=2.0).trial)

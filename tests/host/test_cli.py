@@ -221,6 +221,19 @@ def test_unplugged_mid_log(tmp_path):
 
 
 def test_ports_on_this_machine():
+    """The installed command lists what pyserial sees here, each port once, Pengu boards first,
+    marked by their USB id (on a machine without serial ports: an empty list)."""
+    from serial.tools import list_ports
+
     res = pengu("ports", "--json")
     assert res.returncode == 0, res.stderr
-    assert isinstance(json.loads(res.stdout)["ports"], list)
+    got = json.loads(res.stdout)["ports"]
+    seen = {p.device: p for p in list_ports.comports()}
+    assert sorted(p["device"] for p in got) == sorted(seen)
+    for p in got:
+        ref = seen[p["device"]]
+        usb = f"{ref.vid:04x}:{ref.pid:04x}" if ref.vid is not None and ref.pid is not None else ""
+        assert p["usb_id"] == usb and p["serial_number"] == ref.serial_number, p
+        assert p["pengu_board"] == (usb in ("2341:8054", "2341:0054")), p
+    flags = [p["pengu_board"] for p in got]
+    assert flags == sorted(flags, reverse=True)

@@ -133,7 +133,7 @@ def files(tmp_path_factory):
     """Every input file the fuzzed commands read: a valid one and its bad variants."""
     from pengu.analysis.io import write_mocap_csv, write_power_csv
     from pengu.analysis.massmodel import dump_mass_model
-    from pengu.analysis.synthetic import example_mass_model, synthetic_trial
+    from synthetic_trials import example_mass_model, synthetic_trial
     from pengu.servo.calibration import Calibration, JointCalibration
 
     d = tmp_path_factory.mktemp("fuzz")

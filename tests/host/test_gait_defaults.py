@@ -3,9 +3,8 @@ import math
 
 import pytest
 
+from pengu import _shim as shim
 from pengu.cli.gait import GAIT_OPTIONS
-
-shim = pytest.importorskip("pengu._shim", reason="the shim is not built (pip install -e .)")
 
 
 @pytest.mark.parametrize("option", sorted(GAIT_OPTIONS))

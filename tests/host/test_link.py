@@ -93,17 +93,19 @@ def test_long_run_with_injected_byte_errors_counts_lost_frames_and_never_decodes
     # Every delivered frame decodes to exactly what was sent: nothing bad gets through.
     for f in good:
         assert codec.decode_frame(f) == telemetry(f.seq)
+    # Exactly the intact frames arrive, in order: a bit flip never touches the 0x00
+    # delimiter, so a corrupted frame cannot swallow its neighbour, and a CRC-16
+    # catches every flip this seed makes (in a COBS code byte too).
     expected_seqs = [i for i in range(n) if i not in dropped and i not in corrupted]
-    # A bit flip that happens to hit a COBS code can merge/split frames, but a
-    # frame that passes the CRC is always one that was sent intact.
-    assert set(seqs) <= set(range(n))
-    assert not (set(seqs) & dropped)
-    assert len(seqs) >= len(expected_seqs) - 5
+    assert seqs == expected_seqs
     # Lost-frame count equals the gaps in what arrived.
     gaps = sum(b - a - 1 for a, b in zip(seqs, seqs[1:]))
-    assert parser.counters.lost_frames == gaps
-    assert parser.counters.lost_frames == n - len(seqs) - seqs[0] - (n - 1 - seqs[-1])
-    assert parser.counters.rx_errors >= len(corrupted) - 5
+    assert parser.counters.lost_frames == gaps == n - len(seqs) - seqs[0] - (n - 1 - seqs[-1])
+    # Every other non-empty 0x00-ended chunk of the stream (corrupted frames, the
+    # pieces of one whose flip made a 0x00, garbage runs) is counted as one rx error.
+    chunks = [c for c in bytes(stream).split(b"\x00") if c]
+    assert parser.counters.rx_errors == len(chunks) - len(seqs)
+    assert parser.counters.rx_errors >= len(corrupted)
 
 
 # ------------------------------------------------------------------ pty peer

@@ -131,13 +131,48 @@ def test_export_csv_and_parquet(tmp_path):
         export(p)
 
 
-def test_plot(tmp_path):
+def test_plot(tmp_path, monkeypatch):
+    """The picture is the figure's size, not blank, and the figure it was saved from plots the
+    log's own values: goal and present position per joint (degrees), the roll, the voltage."""
+    import matplotlib.figure
+    import matplotlib.image
+    import numpy as np
+
     from pengu.telemetry.plot import plot
 
+    saved = []
+    real_savefig = matplotlib.figure.Figure.savefig
+
+    def spy(fig, *args, **kw):
+        saved.append((fig, kw.get("dpi")))
+        return real_savefig(fig, *args, **kw)
+
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", spy)
     p = tmp_path / "a.plog"
     write_log(p, 100)
     plot(p, tmp_path / "a.png")
     assert (tmp_path / "a.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    (fig, dpi), = saved
+    img = matplotlib.image.imread(tmp_path / "a.png")
+    w_in, h_in = fig.get_size_inches()
+    assert img.shape[:2] == (round(h_in * dpi), round(w_in * dpi))
+    assert len(np.unique(img.reshape(-1, img.shape[2]), axis=0)) > 50      # drawn, not blank
+
+    cols, _ = load(p)
+    axes = fig.axes
+    assert len(axes) == 8
+    for ax, j in zip(axes[:5], JOINTS):
+        goal, present = ax.get_lines()[:2]
+        np.testing.assert_array_equal(goal.get_xdata(), cols["t_s"])
+        np.testing.assert_allclose(goal.get_ydata(), np.degrees(cols[f"goal_{j}_rad"]), err_msg=j)
+        np.testing.assert_allclose(present.get_ydata(), np.degrees(cols[f"pos_{j}_rad"]), err_msg=j)
+    # the log's values, not only the columns: hip_r's goal is 0.2·sin(2π·1.6·t) rad, its position 0.2 rad
+    t = cols["t_s"]
+    np.testing.assert_allclose(axes[2].get_lines()[0].get_ydata(),
+                               np.degrees(0.2 * np.sin(2 * np.pi * 1.6 * t)), atol=1e-4)
+    np.testing.assert_allclose(axes[2].get_lines()[1].get_ydata(), np.degrees(0.2), rtol=1e-6)
+    np.testing.assert_allclose(axes[5].get_lines()[0].get_ydata(), np.degrees(0.1), rtol=1e-5)  # IMU roll
+    np.testing.assert_allclose(axes[7].get_lines()[0].get_ydata(), 7.5)                         # bus voltage
 
 
 def test_quat_to_roll_pitch():

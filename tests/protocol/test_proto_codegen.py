@@ -11,6 +11,7 @@ import types
 from pathlib import Path
 
 import pytest
+from deps import tool
 
 from pengu.protocol import codegen
 from pengu.protocol.schema import REPO_ROOT, parse_schema
@@ -160,8 +161,8 @@ def _build_variant(tmp_path: Path) -> Path:
     return src
 
 
-@pytest.mark.skipif(shutil.which("g++") is None, reason="no host g++")
 def test_variant_cpp_builds_and_runs(tmp_path):
+    tool("g++", "apt-get install g++ (the shim's build needs a C++17 compiler too)")
     src = _build_variant(tmp_path)
     exe = tmp_path / "variant"
     r = subprocess.run(["g++", *FLAGS, f"-I{tmp_path / 'include'}", str(src), "-o", str(exe)],
@@ -201,10 +202,9 @@ extern "C" size_t all(uint8_t id) {
 '''
 
 
-@pytest.mark.skipif(shutil.which("arm-none-eabi-g++") is None,
-                    reason="arm-none-eabi-g++ not installed (Debian: gcc-arm-none-eabi)")
 @pytest.mark.parametrize("which", ["real", "variant"])
 def test_headers_build_for_cortex_m0(tmp_path, which):
+    tool("arm-none-eabi-g++", "apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi")
     if which == "variant":
         src = _build_variant(tmp_path)
         inc = tmp_path / "include"
@@ -218,8 +218,8 @@ def test_headers_build_for_cortex_m0(tmp_path, which):
     assert r.returncode == 0, r.stderr
 
 
-@pytest.mark.skipif(shutil.which("g++") is None, reason="no host g++")
 def test_real_headers_build_on_the_host_optimised(tmp_path):
+    tool("g++", "apt-get install g++ (the shim's build needs a C++17 compiler too)")
     src = tmp_path / "link.cpp"
     src.write_text(LINK_MAIN, encoding="utf-8")
     for opt in ("-O0", "-O2"):
@@ -236,4 +236,3 @@ def test_real_header_has_the_promised_names():
                    "inline int validate(const SetGait& m)", "inline bool decode(const uint8_t* p, size_t n, SetGait& out)",
                    "inline size_t encode(const SetGait& m, uint8_t* out)", "float goal_rad[5]{};"):
         assert needle in h, needle
-    assert sys.version_info >= (3, 10)

@@ -7,11 +7,9 @@ from __future__ import annotations
 
 import os
 
-import pytest
-
 os.environ.setdefault("MUJOCO_GL", "egl")   # offscreen rendering; before mujoco is imported
 
-mujoco = pytest.importorskip("mujoco")
+import mujoco  # noqa: E402,F401 - a hard dependency (tests/conftest.py fails the run without it)
 
 # (config, mu, f_hz, hip_phase_deg, leg_amp_deg, hip_amp_deg, hip_offset_deg) — docs/walkers.md
 # Both are robust (their four f/phase grid neighbours succeed too) with margin on every criterion.
@@ -20,14 +18,3 @@ WALKERS = {
     "C6": ("C6", 0.1, 1.60, 240.0, 70.0, 12.0, 30.0),
 }
 
-
-def shim_available() -> bool:
-    try:
-        from pengu import _shim
-
-        return hasattr(_shim, "ControllerBatch")
-    except ImportError:
-        return False
-
-
-needs_shim = pytest.mark.skipif(not shim_available(), reason="pengu._shim not built (pip install -e .)")

@@ -7,10 +7,8 @@ import os
 import pytest
 from click.testing import CliRunner
 
-from sim_helpers import WALKERS, needs_shim
+from sim_helpers import WALKERS
 from pengu_sim.runner import COLUMNS
-
-pytestmark = needs_shim
 
 
 # falls within 2 s (peak-to-peak amplitudes): a short rollout and a short video

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sim_helpers import WALKERS, needs_shim
+from sim_helpers import WALKERS
 from pengu_sim.gait_check import GAIT_CHECK_COLUMNS, GaitProbe, gait_check_metrics, lowest_point
 
 
@@ -106,7 +106,6 @@ def test_load_split_from_the_root_wrench_without_sensors():
     assert s[:, 1].min() < 0.3 and s[:, 1].max() > 0.7
 
 
-@needs_shim
 def test_the_runners_model_measures_the_load_with_sensors_and_the_same_physics():
     from pengu_sim.model import build_model
     from pengu_sim.runner import build_rollout_model, rollout_batch
@@ -191,7 +190,6 @@ def test_metrics_of_a_fall_before_the_window_are_nan():
     assert g and all(np.isnan(v[0]) for v in g.values())
 
 
-@needs_shim
 def test_short_real_rollout_is_sane():
     from pengu_sim.runner import rollout_batch
 

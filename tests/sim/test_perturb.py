@@ -6,7 +6,6 @@ import math
 import numpy as np
 import pytest
 
-from sim_helpers import needs_shim
 from pengu_sim.perturb import PosePerturbation, apply, draw
 from pengu_sim.sensors import stream_ids
 
@@ -61,7 +60,6 @@ def test_apply_rotates_and_reseats():
     assert np.all(np.abs(com_lat) < 0.01) and np.abs(com_lat).max() > 1e-4
 
 
-@needs_shim
 def test_the_gait_meets_the_drawn_perturbation_at_the_gait_start_and_a_filtered_one_after_a_reset():
     """Why the default is the gait start: perturbed there, the robot's tilt is the drawn one; perturbed at
     the reset, the settle has mostly levelled the roll by the gait start (and turned the rest into motion).

@@ -7,11 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from sim_helpers import WALKERS, needs_shim
+from sim_helpers import WALKERS
 from pengu_sim.metrics import analytic_vel_ok_frac
 from pengu_sim.runner import COLUMNS, Criteria, rollout_batch
 
-pytestmark = needs_shim
 
 SHORT = dict(rollout_s=2.5)   # 2 s settle + 2.5 s: enough to exercise every code path
 

@@ -57,10 +57,8 @@ def test_quantize_and_latency():
 def test_simrobot_matches_batched_runner(imu):
     """SimRobot + the firmware stepped one tick at a time gives the runner's trajectory bit for bit,
     with the BNO055 model (same seed and stream: same clock phase and noise) and with the ideal IMU."""
-    from sim_helpers import WALKERS, shim_available
+    from sim_helpers import WALKERS
 
-    if not shim_available():
-        pytest.skip("pengu._shim not built")
     from pengu import _shim
 
     from pengu_sim.runner import RAMP_S, TORSO_AMP_DEG, TORSO_PHASE_DEG, Criteria, rollout_batch

@@ -1,9 +1,9 @@
 """Helpers for the sweep tests.
 
 Most tests drive the sweep machinery with the TEST DOUBLE evaluator
-(pengu_sim.sweep.testing.fake_rollout_batch: closed-form rows, no physics);
-the end-to-end tests marked `real` use pengu_sim.runner and skip when it is
-missing.
+(tests/doubles/fake_sweep_evaluator.py: closed-form rows, no physics; the
+sweep's subprocesses import it through the PYTHONPATH tests/conftest.py sets);
+test_sweep_real.py and test_sweep_shortcuts.py use the real runner.
 """
 from __future__ import annotations
 
@@ -12,9 +12,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
-FAKE = "pengu_sim.sweep.testing:fake_rollout_batch"
+FAKE = "fake_sweep_evaluator:fake_rollout_batch"
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -27,18 +25,6 @@ def pengu(*args: str, env: dict | None = None, check: bool = True, timeout: floa
         raise AssertionError(f"pengu {' '.join(args)} failed ({proc.returncode}):\n"
                              f"{proc.stdout}\n{proc.stderr}")
     return proc
-
-
-def runner_available() -> bool:
-    try:
-        import pengu_sim.runner  # noqa: F401
-    except Exception:  # noqa: BLE001 - any import failure means "not usable here"
-        return False
-    return True
-
-
-needs_runner = pytest.mark.skipif(not runner_available(),
-                                  reason="pengu_sim.runner (the MuJoCo rollout runner) is not available")
 
 
 def same_rows(a, b) -> bool:

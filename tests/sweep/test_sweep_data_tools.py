@@ -9,6 +9,8 @@ from pengu_sim.sweep import store
 from pengu_sim.sweep.engine import SweepSpec, run_sweep
 from pengu_sim.sweep.grid import PRESETS
 
+from deps import optional
+
 from .conftest import FAKE, pengu, same_rows
 
 QUICK = PRESETS["quick"]
@@ -33,7 +35,7 @@ def _sorted(table):
 
 
 def test_pandas_read_parquet_dir_returns_every_row(folder):
-    pd = pytest.importorskip("pandas")
+    pd = optional("pandas", "no command uses it; this shows the sweep's Parquet folder reads in pandas")
     df = pd.read_parquet(folder)
     assert len(df) == QUICK.n_rollouts
     assert not df.duplicated(["config", "mu", "f_hz", "hip_phase_deg"]).any()
@@ -52,7 +54,7 @@ def test_pyarrow_dataset_reads_the_same_rows_as_the_loader(folder):
 
 
 def test_duckdb_glob_reads_every_row(folder):
-    duckdb = pytest.importorskip("duckdb")
+    duckdb = optional("duckdb", "no command uses it; this shows the sweep's Parquet folder reads in DuckDB")
     con = duckdb.connect()
     n, configs = con.execute(f"SELECT count(*), count(DISTINCT config) FROM read_parquet('{folder}/**/*.parquet')"
                              ).fetchone()

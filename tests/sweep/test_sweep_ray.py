@@ -1,17 +1,17 @@
-"""The Ray backend on a local Ray instance (skipped when ray is not installed)."""
+"""The Ray backend on a local Ray instance (ray is optional: the `ray` and `test` extras install it)."""
 from __future__ import annotations
 
 import json
-
-import pytest
 
 from pengu_sim.sweep import store
 from pengu_sim.sweep.engine import SweepSpec, run_sweep
 from pengu_sim.sweep.grid import PRESETS
 
+from deps import optional
+
 from .conftest import FAKE, pengu, same_rows
 
-ray = pytest.importorskip("ray", reason="ray is not installed (pip install 'pengu[ray]')")
+ray = optional("ray", "only `pengu sim sweep --backend ray` uses it (pip install 'pengu[ray]')")
 
 
 def test_ray_backend_same_rows_as_local(tmp_path):

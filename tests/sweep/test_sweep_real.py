@@ -10,9 +10,8 @@ from pengu_sim.sweep import store
 from pengu_sim.sweep.columns import COLUMNS
 from pengu_sim.sweep.grid import PRESETS
 
-from .conftest import needs_runner, pengu, same_rows
+from .conftest import pengu, same_rows
 
-pytestmark = needs_runner
 SMOKE = PRESETS["smoke"]
 
 
@@ -84,8 +83,13 @@ def test_bench_prints_the_ratio_with_the_real_runner():
     expect = (b["paper_rollouts"] * (39 / 221) * b["kept_steps_per_rollout"]
               / b["runner_steps_per_cpu_s_per_core"] / 3600)
     assert abs(b["paper_cpu_hours_shortcuts"] - expect) <= 0.06 + 1e-3 * expect
-    assert 0.05 < b["runner_over_bare"] < 5 and b["paper_cpu_hours"] > 0
+    # Timings are figures, not pass/fail: what is checked is that each printed ratio is the
+    # ratio of the printed rates (to their rounding), whatever this machine's speed.
+    rates = ("runner_steps_per_s_per_core", "bare_steps_per_s_per_core", "bare_same_motion_steps_per_s_per_core")
+    assert all(b[k] > 0 for k in rates) and b["paper_cpu_hours"] > 0
+    for ratio, den in (("runner_over_bare", "bare_steps_per_s_per_core"),
+                       ("runner_over_bare_same_motion", "bare_same_motion_steps_per_s_per_core")):
+        assert b[ratio] == pytest.approx(b["runner_steps_per_s_per_core"] / b[den], rel=2e-3, abs=1e-4), ratio
     # the same-motion baseline replays the runner's own goals: the very same trajectories
-    assert 0.05 < b["runner_over_bare_same_motion"] < 5
     assert b["same_motion_max_final_qpos_dev"] == 0.0
     assert b["evaluator"] == "pengu_sim.runner:rollout_batch"

@@ -14,9 +14,8 @@ import pytest
 from pengu_sim.sweep import store
 from pengu_sim.sweep.columns import COLUMNS
 
-from .conftest import needs_runner, pengu
+from .conftest import pengu
 
-pytestmark = needs_runner
 GRID = ["--preset", "smoke", "--configs", "C1,C6", "--mu", "0.3", "--f", "1.6,1.65,1.7,1.75", "--phase", "210,240,270,300,330",
         "--leg-amp", "70", "--hip-amp", "12", "--hip-offset", "30", "--workers", "1"]
 N = 2 * 4 * 5

@@ -3,7 +3,8 @@
 The evaluator is named by a ``module:function`` string so that worker
 processes (local or on Ray) can import it by name.  The real one is
 `pengu_sim.runner:rollout_batch` (docs/DESIGN.md §3 physics with the firmware core in
-the loop); `pengu_sim.sweep.testing:fake_rollout_batch` is a test double.
+the loop); the tests select a closed-form test double
+(tests/doubles/fake_sweep_evaluator.py) through the hidden --evaluator option.
 
 Versions recorded in the manifest (a folder is refused when they differ):
 
@@ -29,7 +30,6 @@ from typing import Any, Callable
 from pengu.errors import SimError
 
 REAL = "pengu_sim.runner:rollout_batch"
-FAKE = "pengu_sim.sweep.testing:fake_rollout_batch"
 
 SIM_ROOT = Path(__file__).resolve().parents[1]  # …/pengu_sim
 

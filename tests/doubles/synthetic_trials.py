@@ -1,4 +1,4 @@
-"""Synthetic walking trials with known answers, for tests and examples.
+"""TEST DOUBLE — synthetic walking trials with known answers, for the analysis tests.
 
 A base frame moves along a floor path (straight, at any direction, or a
 circular arc) at a constant speed `speed_m_s`; every segment is a rigid body

@@ -4,8 +4,9 @@ No physics at all: every column is a cheap closed-form function of the
 rollout's own inputs, so that the sweep machinery (work units, chunks,
 resume, shards, merge, robust, report) can be tested in milliseconds.  It
 has the real runner's signature and docs/DESIGN.md §4 columns.  Select it with the
-hidden option ``pengu sim sweep --evaluator pengu_sim.sweep.testing:fake_rollout_batch``
-(the tests do); results made with it are marked by the evaluator name in the
+hidden option ``pengu sim sweep --evaluator fake_sweep_evaluator:fake_rollout_batch``
+(the tests do, with tests/doubles on PYTHONPATH: it is not part of the
+package); results made with it are marked by the evaluator name in the
 manifest and can never be mixed with real ones in one folder.
 
 Environment knobs (for the kill-and-resume test):
