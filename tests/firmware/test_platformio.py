@@ -1,8 +1,10 @@
-"""platformio.ini: `pio project config` parses it offline, and it says what DESIGN §1 says
-(board, framework, pinned library versions known to build together, C++17 instead of gnu++11)."""
+"""platformio.ini: `pio project config` parses it offline (`pio run` needs the network, so it
+cannot run here), and what it builds is what the firmware needs: the MKR WiFi 1010 board and
+framework, C++17, only the firmware's sources, a pinned library for every third-party header the
+Arduino layer includes, and the very versions docs/DESIGN.md §1.2 says were built together."""
 import json
 import os
-import shutil
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -10,25 +12,19 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-PINNED = {  # PlatformIO registry owner/name -> version (DESIGN §1)
-    "robotis-git/Dynamixel2Arduino": "0.8.0",
-    "adafruit/Adafruit BNO055": "1.6.4",
-    "adafruit/Adafruit Unified Sensor": "1.1.15",
-    "adafruit/Adafruit BusIO": "1.17.4",
+# third-party header the Arduino layer includes -> the PlatformIO library providing it
+HEADER_LIBRARY = {
+    "Dynamixel2Arduino.h": "robotis-git/Dynamixel2Arduino",
+    "Adafruit_BNO055.h": "adafruit/Adafruit BNO055",
+    "Wire.h": "Wire",
+    "SPI.h": "SPI",
 }
+# headers of the Arduino core itself (no library)
+CORE_HEADERS = {"Arduino.h"}
 
 
 def pio_cmd():
-    try:
-        import platformio  # noqa: F401
-        return [sys.executable, "-m", "platformio"]
-    except ImportError:
-        exe = shutil.which("pio") or shutil.which("platformio")
-        if exe:
-            return [exe]
-    if os.environ.get("CI") == "true":
-        pytest.fail("PlatformIO is missing (it is a dependency of the pengu package)")
-    pytest.skip("PlatformIO not installed")
+    return [sys.executable, "-m", "platformio"]  # a dependency of the package (tests/conftest.py)
 
 
 @pytest.fixture(scope="module")
@@ -51,13 +47,46 @@ def test_env_targets_the_mkr_wifi_1010(config):
     assert Path(config["platformio"]["include_dir"]) == ROOT / "firmware" / "include"
 
 
-def test_libraries_pinned(config):
+def _lib_deps(config) -> dict[str, str]:
     deps = {}
     for d in config["env:mkrwifi1010"]["lib_deps"]:
         name, _, ver = (s.strip() for s in d.partition("@"))
         deps[name] = ver
-    for name, ver in PINNED.items():
-        assert deps.get(name) == ver, f"{name} must be pinned to {ver} (got {deps.get(name)!r})"
+    return deps
+
+
+def test_every_included_library_is_a_pinned_dependency(config):
+    deps = _lib_deps(config)
+    included = set()
+    for src in sorted((ROOT / "firmware" / "src" / "arduino").glob("*.[ch]*")):
+        included |= set(re.findall(r'^\s*#\s*include\s*<([^>]+)>', src.read_text(encoding="utf-8"), re.M))
+    third_party = {h for h in included if h[:1].isupper()} - CORE_HEADERS   # <cstdint>, <string.h>: the C++ library
+    assert third_party, included
+    unknown = third_party - set(HEADER_LIBRARY)
+    assert not unknown, f"the Arduino layer includes {sorted(unknown)}: add its library to platformio.ini"
+    for h in third_party:
+        assert HEADER_LIBRARY[h] in deps, f"{h}: {HEADER_LIBRARY[h]} is not in lib_deps"
+    # registry libraries pinned to an exact version (x.y.z); framework libraries (Wire, SPI) come with the core
+    for name, ver in deps.items():
+        if "/" in name:
+            assert re.fullmatch(r"\d+\.\d+\.\d+", ver), f"{name} must be pinned to an exact version (got {ver!r})"
+        else:
+            assert ver == "", f"{name} is a framework library: no version"
+
+
+def test_pinned_versions_are_the_ones_the_design_names(config):
+    """docs/DESIGN.md §1.2 names the versions checked to build together; platformio.ini must pin those."""
+    design = (ROOT / "docs" / "DESIGN.md").read_text(encoding="utf-8")
+    section = design[design.index("### 1.2"):]
+    section = section[:section.index("\n#", 1)]
+    text = " ".join(section.split())
+    for name, ver in _lib_deps(config).items():
+        if "/" not in name:
+            continue
+        short = name.split("/", 1)[1]
+        m = re.search(re.escape(short) + r" (\d+\.\d+\.\d+)", text)
+        assert m, f"docs/DESIGN.md §1.2 does not name {short}'s version"
+        assert m.group(1) == ver, f"{name}: platformio.ini pins {ver}, docs/DESIGN.md §1.2 says {m.group(1)}"
 
 
 def test_cpp17_and_only_firmware_sources(config):

@@ -6,6 +6,7 @@ the real tree.
 """
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -47,14 +48,45 @@ def test_check_passes_on_a_copy(tree):
     assert r.exit_code == 0, r.output
 
 
-def test_generation_is_deterministic():
-    a = codegen.generate()
-    b = codegen.generate()
-    assert a == b
-    for rel, text in a.items():
-        assert codegen.HEADER_LINE in text, rel
-        assert "20" + "26-" not in text  # no dates
-        assert text.endswith("\n")
+def _gen_in_fresh_process(root: Path, hash_seed: str) -> None:
+    env = {**os.environ, "PYTHONHASHSEED": hash_seed}
+    r = subprocess.run([sys.executable, "-m", "pengu.cli.main", "protocol", "gen", "--root", str(root)],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+
+
+def _empty_copy(dst: Path, schema_text: str) -> Path:
+    """The schema, and the README with nothing between its table markers: no generated output."""
+    (dst / "protocol").mkdir(parents=True)
+    (dst / "protocol" / "schema.toml").write_text(schema_text, encoding="utf-8")
+    readme = (REPO_ROOT / codegen.README).read_text(encoding="utf-8")
+    b, e = readme.index(codegen.TABLE_BEGIN), readme.index(codegen.TABLE_END)
+    (dst / codegen.README).write_text(readme[:b] + codegen.TABLE_BEGIN + "\n" + readme[e:], encoding="utf-8")
+    return dst
+
+
+def test_generation_from_scratch_reproduces_the_committed_files(tmp_path):
+    """`pengu protocol gen` from the schema alone, in two fresh processes with different hash
+    seeds (set iteration order), writes the committed files byte for byte; from a schema with one
+    range changed, it writes different ones (so this comparison can fail)."""
+    schema = (REPO_ROOT / "protocol" / "schema.toml").read_text(encoding="utf-8")
+    outputs = list(codegen.generate())
+    assert set(GENERATED) <= set(outputs)
+    for seed in ("0", "4242"):
+        root = _empty_copy(tmp_path / f"seed{seed}", schema)
+        _gen_in_fresh_process(root, seed)
+        for rel in outputs:
+            text = (root / rel).read_text(encoding="utf-8")
+            assert (root / rel).read_bytes() == (REPO_ROOT / rel).read_bytes(), f"{rel} (PYTHONHASHSEED={seed})"
+            assert codegen.HEADER_LINE in text, rel
+            assert "20" + "26-" not in text  # no dates
+            assert text.endswith("\n")
+    mutated = schema.replace("min = 0.2, max = 2.5", "min = 0.2, max = 2.4")
+    assert mutated != schema
+    root = _empty_copy(tmp_path / "mutated", mutated)
+    _gen_in_fresh_process(root, "0")
+    differ = [rel for rel in outputs if (root / rel).read_bytes() != (REPO_ROOT / rel).read_bytes()]
+    assert set(GENERATED) <= set(differ)   # the hash changes, so every file does
 
 
 @pytest.mark.parametrize("rel", GENERATED)

@@ -4,9 +4,14 @@ from __future__ import annotations
 import hashlib
 import json
 import re
-import tomllib
+import sys
 
 import pytest
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # Python 3.10: the tomli backport (a dependency there, see pyproject.toml)
+    import tomli as tomllib
 
 from pengu.protocol import codec
 from pengu.protocol.schema import SCHEMA_PATH, SchemaError, load_schema, parse_schema

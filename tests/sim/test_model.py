@@ -148,13 +148,59 @@ def test_loop_closure_under_motion():
     assert total / 3000 < 0.3e-3
 
 
-def test_crank_zero_is_mid_stroke():
-    """leg = 0 is mid-stroke; ±(BDC, TDC) give ±20 mm of shin travel."""
+def _crank_slider_shin_m(crank_rad):
+    """Shin travel from mid-stroke (+ = longer leg, the slide's axis points down) of an ideal
+    crank-slider with the model's geometry (pengu.xml): the crank pin at (r·sin β0, -r·cos β0)
+    from the crank axis at leg = 0 (β0 = the mid-stroke angle from bottom dead centre,
+    cos β0 = r / 2L), the rod's lower pin on the slide axis."""
+    from pengu_sim.model import CRANK_MIDSTROKE_FROM_BDC_RAD as b0, CRANK_RADIUS_M as r, ROD_LENGTH_M as L
+
+    x0, z0 = r * math.sin(b0), -r * math.cos(b0)
+    c, s = np.cos(crank_rad), np.sin(crank_rad)
+    x, z = x0 * c + z0 * s, -x0 * s + z0 * c            # the pin turned about the y axis
+    mid = z0 - math.sqrt(L * L - x0 * x0)
+    return mid - (z - np.sqrt(L * L - x * x))
+
+
+def test_crank_zero_is_mid_stroke_and_dead_centres_give_20_mm():
+    """leg = 0 is mid-stroke; turning the crank through its range moves the shin ±20 mm
+    (the crank radius), the extremes at the dead centres (leg = +β0 and -(π - β0)), and
+    everywhere as the ideal crank-slider does. Measured quasi-statically: base fixed in the
+    air, no gravity, the left crank servo stepped through its ctrlrange."""
+    from pengu_sim.model import CRANK_MIDSTROKE_FROM_BDC_RAD as b0, CRANK_RADIUS_M
+
     model = build_model("C1", 0.5)
     data = mujoco.MjData(model)
     reset_neutral(model, data)
     shin = model.joint("leg_l_shin").qposadr[0]
     assert abs(data.qpos[shin]) < 1e-9
+
+    spec = build_spec("C1", 0.5)
+    spec.delete(spec.joint("root"))
+    spec.body("hip_axis").pos = [0, 0, 0.5]
+    spec.option.gravity = [0, 0, 0]
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    data.ctrl[:] = NEUTRAL_GOALS_RAD
+    a = JOINTS.index("leg_l")
+    crank, shin = model.joint("leg_l").qposadr[0], model.joint("leg_l_shin").qposadr[0]
+    lo, hi = model.actuator_ctrlrange[a]
+    assert lo < -(math.pi - b0) and hi > b0              # both dead centres are inside the range
+    data.ctrl[a] = lo
+    mujoco.mj_step(model, data, nstep=1500)              # there, and settled
+    got = []
+    for goal in np.linspace(lo, hi, 251):
+        data.ctrl[a] = goal
+        mujoco.mj_step(model, data, nstep=40)
+        got.append((data.qpos[crank], data.qpos[shin]))
+    q, s = np.array(got).T
+    assert q[0] == pytest.approx(lo, abs=0.01) and q[-1] == pytest.approx(hi, abs=0.01)
+    np.testing.assert_allclose(s, _crank_slider_shin_m(q), atol=0.2e-3)
+    assert s.max() == pytest.approx(CRANK_RADIUS_M, abs=0.1e-3)
+    assert s.min() == pytest.approx(-CRANK_RADIUS_M, abs=0.1e-3)
+    assert q[np.argmax(s)] == pytest.approx(b0, abs=0.05)
+    assert q[np.argmin(s)] == pytest.approx(-(math.pi - b0), abs=0.05)
+    assert CRANK_RADIUS_M == pytest.approx(0.020)           # the ±20 mm the model README promises
 
 
 @pytest.mark.parametrize("joint", ["hip_l", "leg_r", "torso_roll"])
