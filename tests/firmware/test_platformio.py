@@ -76,7 +76,7 @@ def test_every_included_library_is_a_pinned_dependency(config):
 
 def test_pinned_versions_are_the_ones_the_design_names(config):
     """docs/DESIGN.md §1.2 names the versions checked to build together; platformio.ini must pin those."""
-    design = (ROOT / "docs" / "DESIGN.md").read_text(encoding="utf-8")
+    design = (ROOT / "docs/DESIGN.md").read_text(encoding="utf-8")
     section = design[design.index("### 1.2"):]
     section = section[:section.index("\n#", 1)]
     text = " ".join(section.split())
