@@ -85,10 +85,11 @@ def trace_metrics(tr, roll_tr, k_m0, k_end, f, dtc, n_w):
         lat = ((p - p0[:, None, :]) * nrm[:, None, :]).sum(axis=2)
         lat = np.where(valid, lat, 0.0)
         cs = np.concatenate([np.zeros((n, 1)), np.cumsum(lat, axis=1)], axis=1)
-        hi_i = np.clip(idx + a[:, None], 0, n_w + 1)
+        # the mean of the w samples idx - b + 1 .. idx + a (one period: zero for a sway at f)
+        hi_i = np.clip(idx + a[:, None] + 1, 0, n_w + 1)
         lo_i = np.clip(idx - b[:, None] + 1, 0, n_w + 1)
         avg = (np.take_along_axis(cs, hi_i, 1) - np.take_along_axis(cs, lo_i, 1)) / w[:, None]
-        ok = valid & (idx - b[:, None] + 1 >= k_m0) & (idx + a[:, None] - 1 <= k_end[:, None])
+        ok = valid & (idx - b[:, None] + 1 >= k_m0) & (idx + a[:, None] <= k_end[:, None])
         cnt = ok.sum(axis=1)
         ms = np.where(ok, (lat - avg) ** 2, 0.0).sum(axis=1) / np.maximum(cnt, 1)
         return np.where(cnt > 0, np.sqrt(2.0 * ms), np.nan)
