@@ -56,8 +56,11 @@ def _gen_in_fresh_process(root: Path, hash_seed: str) -> None:
 
 
 def _empty_copy(dst: Path, schema_text: str) -> Path:
-    """The schema, and the README with nothing between its table markers: no generated output."""
-    (dst / "protocol").mkdir(parents=True)
+    """protocol/ without any generated output: the schema (as given), the hand-written files,
+    and the README with nothing between its table markers."""
+    shutil.copytree(REPO_ROOT / "protocol", dst / "protocol")
+    for rel in codegen.generate():
+        (dst / rel).unlink(missing_ok=True)
     (dst / "protocol" / "schema.toml").write_text(schema_text, encoding="utf-8")
     readme = (REPO_ROOT / codegen.README).read_text(encoding="utf-8")
     b, e = readme.index(codegen.TABLE_BEGIN), readme.index(codegen.TABLE_END)
