@@ -45,14 +45,13 @@ def test_forward_speed_matches_the_simulations_own_within_2_percent(roundtrip):
     info, res = roundtrip
     t, com, head = info["t_s"], info["com_m"][:, :2], info["heading_xy"]
     a, b = float(res.per_stride["start_s"][0]), float(res.per_stride["end_s"][-1])
-    assert b - a > 0.8 * (t[-1] - t[0]) - 2.0          # the strides cover the trial (less its ends)
+    assert b - a > 0.8 * (t[-1] - t[0])                # the strides cover most of the trial
     disp = np.array([np.interp(b, t, com[:, j]) - np.interp(a, t, com[:, j]) for j in range(2)])
     inside = (t >= a) & (t <= b)
     mean_head = head[inside].mean(axis=0)
     mean_head /= np.linalg.norm(mean_head)
     truth = float(disp @ mean_head) / (b - a)
     assert truth > 0.05                                  # it walks forward
-    print("analysis", res.fwd_speed_m_s, "truth", truth)
     assert res.fwd_speed_m_s == pytest.approx(truth, rel=0.02)
     assert res.fwd_speed_m_s == pytest.approx(truth, rel=1e-3)    # in fact (1e-6 when written)
     assert res.stride_freq_hz == pytest.approx(info["row"]["f_hz"], rel=0.01)
