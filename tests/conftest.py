@@ -20,6 +20,10 @@ from pathlib import Path
 
 import pytest
 
+# The dependency check below imports mujoco: choose its offscreen GL backend first, or the
+# rendering tests (tests/sim/test_cli_run.py) fail and a second render aborts the process.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
 DOUBLES = Path(__file__).resolve().parent / "doubles"
 
 if str(DOUBLES) not in sys.path:
