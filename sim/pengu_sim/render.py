@@ -19,7 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pengu.errors import SimError
+from pengu.constants import CONTROL_RATE_HZ
+from pengu.errors import InvalidValue, SimError
 
 
 def use_offscreen_gl() -> None:
@@ -63,7 +64,7 @@ def render_strip(model, qpos, out_png, n: int = 6, camera: str = "side", width: 
     return out
 
 
-def render_video(model, qpos, out, fps: int = 30, control_rate_hz: float = 100.0, camera: str = "side",
+def render_video(model, qpos, out, fps: int = 30, control_rate_hz: float = float(CONTROL_RATE_HZ), camera: str = "side",
                  width: int = 480, height: int = 360) -> Path:
     """A video of the recorded qpos (T, nq) at control_rate_hz, real time, as .gif or .mp4."""
     from PIL import Image
@@ -95,7 +96,7 @@ def render_video(model, qpos, out, fps: int = 30, control_rate_hz: float = 100.0
         if proc.returncode != 0:
             raise SimError(f"ffmpeg failed: {proc.stderr.decode(errors='replace').strip()}")
         return out
-    raise SimError(f"--video {out}: use a .mp4 or .gif file name")
+    raise InvalidValue(f"--video {out}: use a .mp4 or .gif file name")
 
 
 def close_gaps(on: np.ndarray, max_gap: int) -> np.ndarray:

@@ -37,6 +37,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pengu.constants import JOINTS
+from pengu.errors import SimError
+
 TICKS_PER_REV = 4096                       # XM430 position resolution
 RAD_PER_TICK = 2.0 * math.pi / TICKS_PER_REV
 TORQUE_CONSTANT_NM_A = 4.1 / 2.3           # XM430-W350: 4.1 N·m stall / 2.3 A stall (12 V)
@@ -46,9 +49,10 @@ SERVO_TEMPERATURE_C = 35.0
 # sensordata names (model/pengu.xml); the runner looks their addresses up.
 IMU_QUAT = "imu_quat"
 IMU_GYRO = "imu_gyro"
-POS_SENSORS = ("torso_roll_pos", "hip_l_pos", "hip_r_pos", "leg_l_pos", "leg_r_pos")
-VEL_SENSORS = ("torso_roll_vel", "hip_l_vel", "hip_r_vel", "leg_l_vel", "leg_r_vel")
-FRC_SENSORS = ("torso_roll_frc", "hip_l_frc", "hip_r_frc", "leg_l_frc", "leg_r_frc")
+# Each servo joint's sensors are named after it (model/__init__.py: names derive from each other).
+POS_SENSORS = tuple(f"{j}_pos" for j in JOINTS)
+VEL_SENSORS = tuple(f"{j}_vel" for j in JOINTS)
+FRC_SENSORS = tuple(f"{j}_frc" for j in JOINTS)
 
 
 @dataclass(frozen=True)
@@ -224,11 +228,18 @@ class BatchSensors:
         if self.bno is not None:
             self.bno.push(rec[:, :, self._imu_cols], step0, ids)
 
+    def fork(self, src: int, dst: np.ndarray) -> None:
+        """Give robots dst robot src's history (the runner's shared settle; before any read)."""
+        if self._hist:
+            raise SimError("BatchSensors.fork after a read: the readings' latency history would differ")
+        if self.bno is not None:
+            self.bno.fork(src, dst)
+
     def read(self, sd: np.ndarray, tick: int, step: int | None = None):
         nz = self.noise
         if self.bno is not None:
             if step is None:
-                raise ValueError("BatchSensors.read: the BNO055 model needs the physics step")
+                raise SimError("BatchSensors.read: the BNO055 model needs the physics step (step=None)")
             quat, gyro = self.bno.read(step)
         else:
             quat, gyro = imu_from_sensordata(sd, self.lay)
@@ -380,10 +391,7 @@ class SimRobot:
 
 
 def default_control_rate_hz() -> float:
-    """The firmware's control rate from the shim, or 100 Hz when the shim is not built."""
-    try:
-        from pengu import _shim
+    """The firmware's control rate (protocol/robot.toml [control])."""
+    from pengu.constants import CONTROL_RATE_HZ
 
-        return float(_shim.CONTROL_RATE_HZ)
-    except (ImportError, AttributeError):
-        return 100.0
+    return float(CONTROL_RATE_HZ)

@@ -7,6 +7,7 @@ the real tree.
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -16,16 +17,22 @@ import pytest
 from click.testing import CliRunner
 
 from pengu.cli.main import cli
+from pengu.constants import JOINTS
 from pengu.protocol import codegen
+from pengu.protocol import robot_codegen as rcg
 from pengu.protocol.schema import REPO_ROOT
 
-GENERATED = [codegen.CPP_HEADER, codegen.PY_TABLE, codegen.README, codegen.VECTORS, codegen.BAD_VECTORS]
+#: Generated from the schema (whose hash they carry) ...
+SCHEMA_GENERATED = [codegen.CPP_HEADER, codegen.PY_TABLE, codegen.README, codegen.VECTORS, codegen.BAD_VECTORS]
+#: ... and from the robot constants.
+ROBOT_GENERATED = [rcg.CPP_HEADER, rcg.PY_MODULE, rcg.MJCF]
+GENERATED = SCHEMA_GENERATED + ROBOT_GENERATED
 
 
 @pytest.fixture
 def tree(tmp_path: Path) -> Path:
-    """A copy of the schema and every generated file, laid out like the repository."""
-    for rel in ["protocol/schema.toml", *GENERATED]:
+    """A copy of the schema, the robot constants and every generated file, laid out like the repository."""
+    for rel in ["protocol/schema.toml", "protocol/robot.toml", *GENERATED]:
         dst = tmp_path / rel
         dst.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(REPO_ROOT / rel, dst)
@@ -56,8 +63,9 @@ def _gen_in_fresh_process(root: Path, hash_seed: str) -> None:
 
 
 def _empty_copy(dst: Path, schema_text: str) -> Path:
-    """protocol/ without any generated output: the schema (as given), the hand-written files,
-    and the README with nothing between its table markers."""
+    """protocol/ without any generated output: the schema (as given), the robot constants and the
+    other hand-written files; of the two files generation splices into, the README with nothing
+    between its table markers and the MJCF with every servo's ctrlrange blanked."""
     shutil.copytree(REPO_ROOT / "protocol", dst / "protocol")
     for rel in codegen.generate():
         (dst / rel).unlink(missing_ok=True)
@@ -65,6 +73,11 @@ def _empty_copy(dst: Path, schema_text: str) -> Path:
     readme = (REPO_ROOT / codegen.README).read_text(encoding="utf-8")
     b, e = readme.index(codegen.TABLE_BEGIN), readme.index(codegen.TABLE_END)
     (dst / codegen.README).write_text(readme[:b] + codegen.TABLE_BEGIN + "\n" + readme[e:], encoding="utf-8")
+    mjcf = (REPO_ROOT / rcg.MJCF).read_text(encoding="utf-8")
+    blank, n = re.subn(r'(<position\b[^>]*\bctrlrange=")[^"]*(")', r"\g<1>0 0\g<2>", mjcf)
+    assert n == len(JOINTS) and blank != mjcf
+    (dst / rcg.MJCF).parent.mkdir(parents=True, exist_ok=True)
+    (dst / rcg.MJCF).write_text(blank, encoding="utf-8")
     return dst
 
 
@@ -81,7 +94,8 @@ def test_generation_from_scratch_reproduces_the_committed_files(tmp_path):
         for rel in outputs:
             text = (root / rel).read_text(encoding="utf-8")
             assert (root / rel).read_bytes() == (REPO_ROOT / rel).read_bytes(), f"{rel} (PYTHONHASHSEED={seed})"
-            assert codegen.HEADER_LINE in text, rel
+            mark = {rcg.MJCF: rcg.MJCF_MARK, rcg.CPP_HEADER: rcg.HEADER_LINE, rcg.PY_MODULE: rcg.HEADER_LINE}
+            assert mark.get(rel, codegen.HEADER_LINE) in text, rel
             assert "20" + "26-" not in text  # no dates
             assert text.endswith("\n")
     mutated = schema.replace("min = 0.2, max = 2.5", "min = 0.2, max = 2.4")
@@ -89,7 +103,7 @@ def test_generation_from_scratch_reproduces_the_committed_files(tmp_path):
     root = _empty_copy(tmp_path / "mutated", mutated)
     _gen_in_fresh_process(root, "0")
     differ = [rel for rel in outputs if (root / rel).read_bytes() != (REPO_ROOT / rel).read_bytes()]
-    assert set(GENERATED) <= set(differ)   # the hash changes, so every file does
+    assert set(SCHEMA_GENERATED) <= set(differ)   # the hash changes, so every file that carries it does
 
 
 @pytest.mark.parametrize("rel", GENERATED)
@@ -100,6 +114,8 @@ def test_check_fails_after_hand_edit(tree, rel):
     lines.insert(len(lines) // 2, " \n" if rel.endswith((".h", ".py", ".md")) else "")
     if rel == codegen.README:
         edited = text.replace("| `set_gait` |", "| `set-gait` |", 1)
+    elif rel == rcg.MJCF:  # a hand edit of a servo's range: the MJCF disagrees with the robot constants
+        edited = text.replace('joint="hip_l" ctrlrange="-1.4 1.7"', 'joint="hip_l" ctrlrange="-1.4 1.8"', 1)
     elif rel.endswith(".json"):
         edited = text.replace('"seq": 0', '"seq": 1', 1) if '"seq": 0' in text else text.replace('"frames": 1', '"frames": 2', 1)
     else:
@@ -122,7 +138,7 @@ def test_check_fails_after_schema_change_without_regeneration(tree):
     schema.write_text(text.replace("min = 0.2, max = 2.5", "min = 0.2, max = 2.6"), encoding="utf-8")
     r = run("check", "--root", str(tree))
     assert r.exit_code != 0
-    for rel in GENERATED:
+    for rel in SCHEMA_GENERATED:
         assert f"stale: {rel}" in r.output, rel  # the hash changes, so every file does
     assert run("gen", "--root", str(tree)).exit_code == 0
     assert run("check", "--root", str(tree)).exit_code == 0

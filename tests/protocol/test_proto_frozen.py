@@ -1,4 +1,4 @@
-"""Frozen golden frames (protocol/vectors/frozen/vN.json): the bytes on the wire, pinned.
+"""Frozen golden frames (protocol/vectors/frozen/v*.json, one per protocol version): the wire bytes, pinned.
 
 messages.json is regenerated from the schema, so a codec change that changes
 bytes on the wire would change it too and pass. The frozen sets are never

@@ -10,10 +10,10 @@ from __future__ import annotations
 import click
 
 from pengu.cli.ports import port_option
+from pengu.constants import DEFAULT_SERVO_IDS, JOINTS
 from pengu.errors import InvalidValue, PortError
 
 U2D2_VID_PID = (0x0403, 0x6014)
-JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
 
 
 def _servo_port(port: str) -> str:
@@ -101,13 +101,15 @@ def scan(port: str, bauds: tuple[int, ...], ids: str | None, as_json: bool) -> N
             {"id": f.id, "baud": f.baud, "model_number": f.model_number, "model": f.model,
              "firmware": f.firmware} for f in found]}))
         return
+    if not found:
+        from pengu.errors import ServoError
+
+        raise ServoError(f"no servo answered on {port} at {', '.join(map(str, bauds or dxl.SCAN_BAUDS))} baud "
+                         "(check the 12 V supply and the cable)")
     from rich.console import Console
     from rich.table import Table
 
     console = Console()
-    if not found:
-        console.print(f"no servo answered on {port} (check the 12 V supply and the cable)")
-        raise SystemExit(1)
     table = Table(title=f"servos on {port}")
     for col in ("id", "baud", "model", "firmware", "expected joint"):
         table.add_column(col)
@@ -174,8 +176,8 @@ def set_return_delay(port: str, baud: int, dxl_ids: tuple[int, ...], delay_us: i
 @baud_option(1_000_000)
 @click.option("--output", "-o", type=click.Path(dir_okay=False), default="pengu-calibration.toml",
               show_default=True, help="Calibration file to write.")
-@click.option("--ids", default=None, help="Servo ids in joint order torso_roll,hip_l,hip_r,leg_l,leg_r "
-              "(default 1,2,3,4,5).")
+@click.option("--ids", default=None, help=f"Servo ids in joint order {','.join(JOINTS)} "
+              f"(default {','.join(map(str, DEFAULT_SERVO_IDS))}).")
 @click.option("--reverse", multiple=True, type=click.Choice(JOINTS),
               help="Joint whose servo turns against the joint's positive sense (repeatable).")
 @click.option("--all-at-once", is_flag=True,

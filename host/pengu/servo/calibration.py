@@ -29,11 +29,11 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pengu.errors import InvalidValue, PenguError
+from pengu.constants import DEFAULT_SERVO_IDS, JOINTS
+from pengu.errors import InvalidValue
 
-JOINTS = ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r")
-#: Dynamixel ids the firmware expects out of the box (Joint order).
-DEFAULT_IDS = (1, 2, 3, 4, 5)
+#: Dynamixel ids the firmware expects out of the box (Joint order; protocol/robot.toml).
+DEFAULT_IDS = DEFAULT_SERVO_IDS
 TICKS_PER_REV = 4096
 CENTER_TICK = 2048
 FORMAT = 1
@@ -136,7 +136,7 @@ class Calibration:
         try:
             doc = tomllib.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError as exc:
-            raise PenguError(f"calibration file {path} not found (run `pengu servo calibrate -o {path}`)") from exc
+            raise InvalidValue(f"calibration file {path} not found (run `pengu servo calibrate -o {path}`)") from exc
         except UnicodeDecodeError as exc:
             raise InvalidValue(f"calibration {path} is not a TOML text file (not UTF-8 at byte {exc.start})") from exc
         except OSError as exc:

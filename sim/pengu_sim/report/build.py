@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pengu.errors import SimError
+from pengu.errors import InvalidValue, SimError
 
 from . import analysis, figures
 
@@ -76,11 +76,11 @@ def make_report(dirs: list[Path], out: Path | None = None, support: bool = True)
     dirs = [Path(d) for d in dirs]
     manifest = store.read_manifest(dirs[0])
     if manifest is None:
-        raise SimError(f"{dirs[0]}: no {store.MANIFEST}; not a sweep folder")
+        raise InvalidValue(f"{dirs[0]}: no {store.MANIFEST}; not a sweep folder")
     for d in dirs[1:]:
         m = store.read_manifest(d)
         if m is None or store.describe_mismatch(manifest, m):
-            raise SimError(f"{d} is not a shard of the same sweep as {dirs[0]}")
+            raise InvalidValue(f"{d} is not a shard of the same sweep as {dirs[0]}")
     # "_report": Parquet tools reading DIR as one table skip it
     out = Path(out) if out else dirs[0] / store.REPORT
     grid = Grid.from_dict(manifest["grid"])
@@ -203,13 +203,26 @@ def gait_check_section(gait: list[dict] | None) -> list[str]:
 
 
 def _shortcuts_line(manifest: dict, summary: list[dict]) -> str:
+    from pengu_sim.sweep import shortcuts as sc
+
     on = manifest.get("shortcuts") or []
     skipped = sum(r["controllers"] - r["simulated"] for r in summary)
     if not on:
-        return f"- shortcuts: none (every row simulated{', --simulate-all' if 'shortcuts' in manifest else ''})"
-    return (f"- shortcuts: {', '.join(on)} — {skipped:,} rows that fail the velocity criterion from their "
-            "parameters alone were recorded without simulating them (`simulated` = false; they are no falls "
-            "and count under *velocity* only); `pengu sim sweep --simulate-all` simulates them")
+        return f"- shortcuts: none (every row simulated in full{', --simulate-all' if 'shortcuts' in manifest else ''})"
+    said = []
+    if sc.VELOCITY in on:
+        said.append(f"{skipped:,} rows that fail the velocity criterion from their parameters alone were recorded "
+                    "without simulating them (`simulated` = false; they are no falls and count under *velocity* "
+                    "only)")
+    if sc.DECIDED_STOP in on:
+        said.append("rollouts whose success was decided false (a flight > 0.1 s, a turn through half a circle) "
+                    "were ended then (`decided_at_s`): success, robustness and every figure of successful "
+                    "rows are exact, and the flight-rule table too; the failure-reason table counts such a row "
+                    "under the reasons decided by then")
+    if sc.SHARED_SETTLE in on:
+        said.append("the settle before the firmware starts was simulated once per runner call (bit-identical rows)")
+    return (f"- shortcuts: {', '.join(on)} — " + "; ".join(said)
+            + "; `pengu sim sweep --simulate-all` runs every row in full")
 
 
 def _markdown(manifest, grid, n_rows, complete, summary, figs, supports, flight=None, runs=(), gait=None) -> str:
