@@ -8,9 +8,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 
-shim = pytest.importorskip("pengu._shim", reason="the shim is not built (pip install -e .)")
+from pengu import _shim as shim  # a hard dependency: tests/conftest.py fails the run without it
 
 # enum values (protocol/schema.toml)
 IDLE, STANDING, WALKING, STOPPING, FAULT = range(5)
