@@ -13,7 +13,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-GAIT = dict(f_hz=1.4, hip_phase_deg=0.0, leg_amp_deg=80.0, hip_amp_deg=16.0, hip_offset_deg=30.0)
+# the firmware's default gait: robust in C1 and C4 at mu = 0.1 and 0.5 (docs/walkers.md)
+GAIT = dict(f_hz=1.6, hip_phase_deg=240.0, leg_amp_deg=70.0, hip_amp_deg=12.0, hip_offset_deg=30.0)
 CELLS = [("C1", 0.1), ("C4", 0.1), ("C1", 0.5), ("C4", 0.5)]
 REPEATS = 2
 OUT = Path(__file__).resolve().parent / "sim_trials"
