@@ -226,7 +226,8 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
                   rollout_s: float = ROLLOUT_S, settle_s: float = SETTLE_S, record: bool = False,
                   controller_factory: Callable | None = None, control_rate_hz: float | None = None,
                   model=None, imu_model: Bno055 | None = None,
-                  perturbation: PosePerturbation | None = None) -> dict[str, np.ndarray]:
+                  perturbation: PosePerturbation | None = None,
+                  backend: str = "mujoco") -> dict[str, np.ndarray]:
     """Run one rollout per entry of the 1-D parameter arrays (degrees, Hz); see module doc.
 
     Returns the docs/DESIGN.md §4 columns (all but ``robust``) plus EXTRA_COLUMNS, row i
@@ -238,7 +239,12 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
     (default BNO055 / POSE_PERTURBATION).
     record=True adds "trace" (a dict of per-tick arrays, for plots and videos).
     controller_factory(n) -> a ControllerBatch-like object (default: the shim).
+    backend: who steps the physics, "mujoco" (C, default) or "warp[:device]" (MuJoCo
+    Warp, pengu_sim.backends; chunk is then the number of worlds per device call).
     """
+    from pengu_sim.backends import parse_backend
+
+    parse_backend(backend)
     cfg = get_config(config)
     criteria = criteria or Criteria()
     arrays = [np.atleast_1d(np.asarray(a, dtype=np.float64)) for a in
@@ -259,7 +265,7 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
         parts.append(_run_chunk(model, cfg, [a[sl] for a in arrays], torso_amp[sl], torso_phase[sl],
                                 ramp_s, criteria, nthread, noise, seed, rollout_s, settle_s, record,
                                 factory, rate, _stand_up_s(), imu_model or BNO055,
-                                perturbation or POSE_PERTURBATION))
+                                perturbation or POSE_PERTURBATION, backend))
     out: dict[str, np.ndarray] = {}
     for key in parts[0]:
         if key == "trace":
@@ -275,10 +281,9 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
 
 
 def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria, nthread, noise, seed,
-               rollout_s, settle_s, record, factory, rate, stand_up_s, imu_model, perturbation):
-    from mujoco import batch as mjbatch
-
+               rollout_s, settle_s, record, factory, rate, stand_up_s, imu_model, perturbation, backend="mujoco"):
     from pengu_sim import perturb
+    from pengu_sim.backends import make_batch
     from pengu_sim.model import NEUTRAL_GOALS_RAD
     from pengu_sim.sensors import BatchSensors, SensorLayout, stream_ids
 
@@ -292,7 +297,7 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
     k_m0 = int(round(cr.warmup_s / dtc))           # first metric tick (window index)
     lay = SensorLayout(model)
 
-    bt = mjbatch.Batch(model, nsim=n, nthread=nthread)
+    bt = make_batch(backend, model, n, nthread)
     sd_bound = bt.bind("sensordata")
     probe = GaitProbe(model)
     probe_bound = {name: bt.bind(name) for name in probe.FIELDS if name != "site_xpos" or probe.needs_sites}

@@ -1,0 +1,285 @@
+"""N simulations of one model on MuJoCo Warp, behind the part of ``mujoco.batch.Batch`` the runner uses.
+
+    from pengu_sim.backends.warp_batch import WarpBatch
+    bt = WarpBatch(model, nsim=4096, device="cuda:0")       # or device="cpu"
+    sd, ctrl = bt.bind("sensordata"), bt.bind("ctrl")       # (nsim, ...) float64 host mirrors
+    bt.reset(keyframe=np.full(4096, model.key("neutral").id))
+    ctrl[:] = goals                                         # host writes ...
+    rec = bt.rollout(10, record=("sensordata",))["sensordata"]   # ... cross over once per call
+
+The runner (pengu_sim.runner) drives this exactly as it drives the C batch,
+so the firmware controller (the shim's ControllerBatch), the sensor models
+and every metric run unchanged on the host; only the physics moves to the
+Warp device (float32, mujoco_warp's own algorithms: docs/gpu.md).
+
+Per ``rollout(nstep)`` call: the host mirrors of the state fields the caller
+changed (ctrl every tick; qpos after a pose perturbation) are uploaded, one
+captured graph runs ``nstep`` ``mujoco_warp.step`` calls for all worlds and
+copies sensordata after every step into a device record buffer, and the
+record plus every bound field come back in one transfer each.
+
+Differences from ``mujoco.batch.Batch`` (none of which the runner relies on):
+
+- every world steps in every call (a GPU steps a batch at once); a world
+  left out of ``ids`` is *parked*: reset to ``park_keyframe`` so a fallen
+  robot costs nothing and never blows up the batch's solver iterations. A
+  parked world cannot come back (``ids`` naming one raises ValueError).
+- ``warning``: (nsim, mjNWARNING, 2) counters like MjData.warning, raised
+  (index mjWARN_BADQACC) when a world's state goes non-finite or its
+  contact/constraint buffers overflow (mujoco_warp's ``Data.overflow``).
+- ``bind`` knows the fields in ``FIELDS``; outputs are float64 copies
+  refreshed after every call, as the C batch's output fields are.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: MjData fields bind() knows: name -> per-world width (None: the Warp array's own shape)
+STATE_FIELDS = ("qpos", "qvel", "act", "ctrl")
+OUTPUT_FIELDS = ("sensordata", "geom_xpos", "geom_xmat", "xpos", "xmat", "xquat", "site_xpos",
+                 "qfrc_constraint", "qacc", "time")
+FIELDS = STATE_FIELDS + OUTPUT_FIELDS
+_ROTATIONS = ("geom_xmat", "xmat")   # (nworld, n, 3, 3) in Warp, (nsim, n, 9) in MuJoCo
+
+
+def contact_capacity(model) -> tuple[int, int]:
+    """(contacts, constraint rows) per world: the bound for this model's contacts.
+
+    Only explicit <pair>s collide in Pengu's scene (every geom has contype 0),
+    and mujoco_warp's plane-convex collision returns at most 4 points per pair;
+    each contact takes 2 (condim - 1) pyramidal rows (or condim elliptic), each
+    connect equality 3 rows. The overflow check catches anything beyond.
+    """
+    import mujoco
+
+    if np.any((model.geom_contype != 0) | (model.geom_conaffinity != 0)):
+        ncon = 64                                    # a model with filtered collisions: generous
+    else:
+        ncon = 4 * max(int(model.npair), 1)
+    dim = int(np.max(model.pair_dim)) if model.npair else 6
+    rows_per_con = dim if model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC else 2 * (dim - 1)
+    neq = int(np.sum(model.eq_type == mujoco.mjtEq.mjEQ_CONNECT)) * 3 + \
+        int(np.sum(model.eq_type != mujoco.mjtEq.mjEQ_CONNECT)) * 6
+    nlim = int(np.sum(model.jnt_limited)) + int(np.sum(model.dof_frictionloss > 0))
+    return ncon, ncon * max(rows_per_con, 1) + neq + nlim + 8
+
+
+def default_device() -> str:
+    """The Warp device a plain ``warp`` backend uses: the first CUDA device, else the CPU."""
+    import warp as wp
+
+    wp.config.quiet = True
+    wp.init()
+    return "cuda:0" if wp.is_cuda_available() else "cpu"
+
+
+class WarpBatch:
+    """nsim worlds of one MjModel on a Warp device (module doc)."""
+
+    def __init__(self, model, nsim: int, nthread: int = 1, device: str | None = None,
+                 park_keyframe: int | None = None, use_graph: bool = True, deterministic: bool = True) -> None:
+        import mujoco
+        import warp as wp
+
+        import mujoco_warp as mjw
+
+        if nsim < 1:
+            raise ValueError(f"nsim {nsim}: at least 1")
+        self._wp, self._mjw, self._mujoco = wp, mjw, mujoco
+        self.model = model
+        self.nsim = int(nsim)
+        self.nthread = nthread                        # kept for the C batch's signature; unused
+        self.device = device or default_device()
+        self._dev = wp.get_device(self.device)
+        self.use_graph = use_graph
+        ncon, njmax = contact_capacity(model)
+        self.nconmax, self.njmax = ncon, njmax
+        with wp.ScopedDevice(self._dev):
+            self.m = mjw.put_model(model)
+            if deterministic:   # stable contact and constraint order: a row does not depend on the run
+                self.m.opt.deterministic = int(mjw.DeterminismType.ALL)
+            d0 = mujoco.MjData(model)
+            mujoco.mj_forward(model, d0)
+            self.d = mjw.put_data(model, d0, nworld=self.nsim, nconmax=ncon, njmax=njmax)
+        self.park_keyframe = (park_keyframe if park_keyframe is not None else (0 if model.nkey else -1))
+        self.warning = np.zeros((self.nsim, int(mujoco.mjtWarning.mjNWARNING), 2), dtype=np.int32)
+        self._bad = int(mujoco.mjtWarning.mjWARN_BADQACC)
+        self._host: dict[str, np.ndarray] = {}
+        self._sent: dict[str, np.ndarray] = {}        # state fields as last exchanged with the device
+        self._parked = np.zeros(self.nsim, dtype=bool)
+        self._overflow = np.zeros(self.nsim, dtype=np.int64)
+        self._graphs: dict[int, tuple] = {}
+
+    # -- fields ---------------------------------------------------------------------------------
+
+    def _device_array(self, name: str):
+        return getattr(self.d, name)
+
+    def _fetch(self, name: str) -> np.ndarray:
+        a = self._device_array(name).numpy()
+        if name in _ROTATIONS:
+            a = a.reshape(a.shape[0], a.shape[1], 9)
+        elif name == "time":
+            a = a.reshape(-1)
+        return a
+
+    def bind(self, name: str) -> np.ndarray:
+        """A (nsim, ...) float64 host array over an MjData field (state fields writable)."""
+        if name not in FIELDS:
+            raise ValueError(f"WarpBatch.bind: field {name!r} not mirrored; one of {', '.join(FIELDS)}")
+        if name not in self._host:
+            arr = np.array(self._fetch(name), dtype=np.float64)
+            if name in STATE_FIELDS:
+                self._sent[name] = arr.copy()
+            else:
+                arr.flags.writeable = False
+            self._host[name] = arr
+        return self._host[name]
+
+    def _push(self) -> None:
+        """Upload the state fields the host changed since the last exchange."""
+        for name, host in self._host.items():
+            if name in STATE_FIELDS and not np.array_equal(host, self._sent[name]):
+                self._device_array(name).assign(host.astype(np.float32))
+                self._sent[name][...] = host
+
+    def _pull(self) -> None:
+        for name, host in self._host.items():
+            new = self._fetch(name)
+            if name in STATE_FIELDS:
+                host[...] = new
+                self._sent[name][...] = host
+            else:
+                host.flags.writeable = True
+                host[...] = new
+                host.flags.writeable = False
+
+    # -- the C batch's calls ----------------------------------------------------------------------
+
+    def reset(self, ids=None, keyframe=None, stage=None) -> None:
+        """Reset the worlds ids (all by default) to keyframe (one, or one each; -1 = model defaults), then forward."""
+        wp, mjw = self._wp, self._mjw
+        sel = np.arange(self.nsim) if ids is None else np.asarray(ids, dtype=np.int64).reshape(-1)
+        key = np.full(self.nsim, -2, dtype=np.int32)                  # -2: not reset
+        key[sel] = -1 if keyframe is None else np.broadcast_to(np.asarray(keyframe, dtype=np.int32), sel.shape)
+        with wp.ScopedDevice(self._dev):
+            self._reset_rows(key)
+            mjw.forward(self.m, self.d)
+        self._parked[sel] = False
+        self._pull()
+
+    def _reset_rows(self, key: np.ndarray) -> None:
+        """key (nsim,): keyframe per world, -1 = the model's defaults, -2 = leave as it is."""
+        wp, mjw = self._wp, self._mjw
+        if np.any(key == -1):
+            mjw.reset_data(self.m, self.d, reset=wp.array(key == -1, dtype=bool))
+        if np.any(key >= 0):
+            mjw.reset_data_keyframe(self.m, self.d, wp.array(np.where(key >= 0, key, -1).astype(np.int32),
+                                                             dtype=int))
+        # a reset clears the overflow flags of its worlds too
+        self._overflow[key != -2] = 0
+        ov = self.d.overflow.numpy().astype(np.int64)
+        ov[key != -2] = 0
+        self.d.overflow.assign(ov.astype(np.int32))
+
+    def forward(self, ids=None, stage=None) -> None:
+        """mj_forward of every world (the state is unchanged; ids accepted for the C batch's signature)."""
+        self._push()
+        with self._wp.ScopedDevice(self._dev):
+            self._mjw.forward(self.m, self.d)
+        self._pull()
+
+    def rollout(self, nstep: int, record=("sensordata",), ids=None) -> dict:
+        """Step every world nstep times; returns {"sensordata": (len(ids), nstep, nsensordata)} of ids."""
+        if tuple(record) != ("sensordata",):
+            raise ValueError(f"WarpBatch.rollout records sensordata only, not {record!r}")
+        ids = np.arange(self.nsim) if ids is None else np.asarray(ids, dtype=np.int64).reshape(-1)
+        if np.any(self._parked[ids]):
+            raise ValueError(f"WarpBatch.rollout: worlds {np.flatnonzero(self._parked[ids])[:5].tolist()} "
+                             "were left out of an earlier call and parked; they cannot be resumed")
+        self._park(ids)
+        self._push()
+        graph, rec = self._graph(int(nstep))
+        with self._wp.ScopedDevice(self._dev):
+            if graph is None:
+                self._steps(int(nstep), rec)
+            else:
+                self._wp.capture_launch(graph)
+        out = rec.numpy()[ids].astype(np.float64)
+        self._pull()
+        self._flag_warnings(ids, out)
+        return {"sensordata": out}
+
+    def _park(self, ids: np.ndarray) -> None:
+        leave = ~self._parked
+        leave[ids] = False
+        if leave.any():
+            key = np.where(leave, self.park_keyframe, -2).astype(np.int32)
+            with self._wp.ScopedDevice(self._dev):
+                self._reset_rows(key)
+            self._parked |= leave
+
+    def _flag_warnings(self, ids: np.ndarray, rec: np.ndarray) -> None:
+        """Count a warning for worlds whose state went non-finite or whose buffers overflowed."""
+        ov = self.d.overflow.numpy().astype(np.int64)
+        new_ov = (ov[ids] != 0) & (self._overflow[ids] == 0)
+        self._overflow[:] = ov
+        bad = ~np.isfinite(rec).all(axis=(1, 2)) | new_ov
+        if "qpos" in self._host:
+            bad |= ~np.isfinite(self._host["qpos"][ids]).all(axis=1)
+        self.warning[ids[bad], self._bad, 0] += 1
+
+    # -- stepping -----------------------------------------------------------------------------------
+
+    def _steps(self, nstep: int, rec) -> None:
+        wp, mjw = self._wp, self._mjw
+        for s in range(nstep):
+            mjw.step(self.m, self.d)
+            wp.launch(_record_kernel(), dim=(self.nsim, self.model.nsensordata),
+                      inputs=[self.d.sensordata, s], outputs=[rec])
+
+    def _graph(self, nstep: int):
+        """(captured graph or None, record buffer) for rollouts of nstep steps."""
+        if nstep in self._graphs:
+            return self._graphs[nstep]
+        wp = self._wp
+        with wp.ScopedDevice(self._dev):
+            rec = wp.zeros((self.nsim, nstep, max(self.model.nsensordata, 1)), dtype=float)
+            graph = None
+            if self.use_graph:
+                self._warm_up()
+                with wp.ScopedCapture() as cap:
+                    self._steps(nstep, rec)
+                graph = cap.graph
+        self._graphs[nstep] = (graph, rec)
+        return self._graphs[nstep]
+
+    def _warm_up(self) -> None:
+        """Compile every kernel of a step on a one-world scratch copy (none may compile while capturing)."""
+        mujoco, mjw, wp = self._mujoco, self._mjw, self._wp
+        d0 = mujoco.MjData(self.model)
+        if self.model.nkey:
+            mujoco.mj_resetDataKeyframe(self.model, d0, 0)
+        scratch = mjw.put_data(self.model, d0, nworld=1, nconmax=self.nconmax, njmax=self.njmax)
+        rec = wp.zeros((1, 1, max(self.model.nsensordata, 1)), dtype=float)
+        mjw.step(self.m, scratch)
+        wp.launch(_record_kernel(), dim=(1, self.model.nsensordata), inputs=[scratch.sensordata, 0], outputs=[rec])
+        wp.synchronize_device(self._dev)
+
+
+_KERNEL = None
+
+
+def _record_kernel():
+    """rec[w, s, i] = sensordata[w, i]: the record of step s (built on first use: warp imports lazily)."""
+    global _KERNEL
+    if _KERNEL is None:
+        import warp as wp
+
+        @wp.kernel(enable_backward=False)
+        def record_step(sensordata: wp.array2d(dtype=float), s: int, rec: wp.array3d(dtype=float)):
+            w, i = wp.tid()
+            rec[w, s, i] = sensordata[w, i]
+
+        _KERNEL = record_step
+    return _KERNEL

@@ -1,0 +1,126 @@
+"""The warp backend (MuJoCo Warp, on Warp's CPU device) against the C backend (mujoco.batch).
+
+Both run the same model, the same firmware controller (the shim's ControllerBatch),
+the same sensor models and metrics (pengu_sim.runner); only the physics differs:
+float32 mujoco_warp against float64 C MuJoCo. docs/gpu.md explains the tolerances.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from sim_helpers import WALKERS, needs_shim
+
+from pengu_sim.backends import parse_backend, warp_missing
+
+MISSING = warp_missing()
+needs_warp = pytest.mark.skipif(MISSING is not None, reason=f"warp backend not tested: {MISSING}")
+
+CPU = "warp:cpu"
+#: |Δqpos| bound over the first 0.2 s with the controller and the pose perturbation
+#: (a contact event decided by float32-level differences can land 1 ms apart and
+#: then drifts ~1e-5 per 10 ms: measured at most 4.9e-5 over these 8 worlds; a
+#: 10 % error in the Warp model's friction, contact stiffness or joint damping
+#: gives 3e-4 .. 1.7e-3 over the same 0.2 s)
+QPOS_TOL_MOVING = 1e-4
+#: ... standing still on the soles from the neutral keyframe (no contact event):
+#: measured 7.7e-7 after 200 steps; storing the C state in float32 alone gives 3e-7
+QPOS_TOL_STANDING = 1e-5
+#: |Δ fwd_speed| of a documented walker: the C backend's own speed for the C6
+#: walker spans 0.1070 .. 0.1121 m/s over 16 draws of the pose perturbation, a
+#: spread float32 physics reaches by chaos within a few strides (paired
+#: differences measured: <= 0.0026 m/s on C6, <= 0.0013 m/s on C1, seeds 0-7)
+SPEED_TOL_M_S = 0.005
+
+GAITS = dict(f_hz=np.array([1.6, 1.5, 1.7, 1.6, 1.4, 1.8, 1.6, 1.55]),
+             hip_phase_deg=np.array([240.0, 200, 280, 0, 90, 240, 180, 300]),
+             leg_amp_deg=np.full(8, 70.0), hip_amp_deg=np.full(8, 12.0),
+             hip_offset_deg=np.array([30.0, 20, 40, 25, 35, 30, 20, 40]))
+
+
+def test_backend_names():
+    assert parse_backend("mujoco") == ("mujoco", None)
+    assert parse_backend("warp") == ("warp", None)
+    assert parse_backend("warp:cuda:0") == ("warp", "cuda:0")
+    for bad in ("cuda", "mujoco:cpu", "warpx"):
+        with pytest.raises(ValueError, match="one of mujoco, warp"):
+            parse_backend(bad)
+
+
+@needs_warp
+def test_standing_first_0_2s_agrees_to_float32():
+    """The trial's first 0.2 s (standing on the soles, servos at the neutral pose), stepped by both batches."""
+    from mujoco import batch as mjbatch
+
+    from pengu_sim.backends.warp_batch import WarpBatch
+    from pengu_sim.model import NEUTRAL_GOALS_RAD
+    from pengu_sim.runner import build_rollout_model
+    from pengu_sim.sensors import SensorLayout
+
+    model = build_rollout_model("C6", 0.1)
+    found = [SensorLayout(model).contact_l, SensorLayout(model).contact_r]
+    key = np.full(4, model.key("neutral").id)
+    c, w = mjbatch.Batch(model, nsim=4, nthread=1), WarpBatch(model, 4, device="cpu")
+    for bt in (c, w):
+        bt.reset(keyframe=key)
+        bt.bind("ctrl")[:] = np.asarray(NEUTRAL_GOALS_RAD)
+    dev = []
+    for _ in range(20):
+        rc = c.rollout(10, record=("sensordata",))["sensordata"]
+        rw = w.rollout(10, record=("sensordata",))["sensordata"]
+        dev.append(np.abs(c.bind("qpos") - w.bind("qpos")).max())
+        np.testing.assert_array_equal(rc[..., found], rw[..., found])   # the same contact points, every 1 ms
+    assert max(dev) <= QPOS_TOL_STANDING, f"max |dqpos| {max(dev):.2e}"
+
+
+@needs_warp
+@needs_shim
+def test_first_0_2s_with_controller_and_perturbation():
+    """rollout_batch on both backends, gait start at t = 0 (the firmware and the pose perturbation at once)."""
+    from pengu_sim.runner import rollout_batch
+
+    kw = dict(GAITS, settle_s=0.0, rollout_s=0.2, record=True)
+    c = rollout_batch("C6", 0.1, **kw)
+    w = rollout_batch("C6", 0.1, **kw, backend=CPU)
+    np.testing.assert_array_equal(c["perturb_roll_deg"], w["perturb_roll_deg"])
+    dev = np.abs(c["trace"]["qpos"] - w["trace"]["qpos"]).max(axis=(1, 2))
+    assert dev.max() <= QPOS_TOL_MOVING, f"max |dqpos| per world {np.array2string(dev, precision=2)}"
+    # the firmware saw nearly the same robot: its goals agree to well below a servo tick (0.088 deg)
+    assert np.abs(c["trace"]["goal_rad"] - w["trace"]["goal_rad"]).max() < np.radians(0.088)
+
+
+@needs_warp
+@needs_shim
+@pytest.mark.parametrize("name", sorted(WALKERS))
+def test_walkers_agree(name):
+    """The documented walkers: the same success, speeds within SPEED_TOL_M_S, over the whole 13 s trial."""
+    from pengu_sim.runner import rollout_batch
+
+    cfg, mu, f, ph, la, ha, ho = WALKERS[name]
+    kw = dict(f_hz=[f], hip_phase_deg=[ph], leg_amp_deg=[la], hip_amp_deg=[ha], hip_offset_deg=[ho])
+    c = rollout_batch(cfg, mu, **kw)
+    w = rollout_batch(cfg, mu, **kw, backend=CPU)
+    assert bool(c["success"][0]) and bool(w["success"][0]), (c["success"], w["success"])
+    assert not w["fell"][0] and not w["sim_warning"][0]
+    assert abs(float(w["fwd_speed_m_s"][0]) - float(c["fwd_speed_m_s"][0])) <= SPEED_TOL_M_S, \
+        (c["fwd_speed_m_s"], w["fwd_speed_m_s"])
+    assert int(w["sim_steps"][0]) == int(c["sim_steps"][0]) == 15000
+
+
+@needs_warp
+@needs_shim
+def test_row_independent_of_its_batch_and_falls_agree():
+    """On the warp backend too, a row does not depend on its batch (fallen worlds are parked), and
+    the controllers that fall on the C backend fall on Warp as well."""
+    from pengu_sim.runner import COLUMNS, EXTRA_COLUMNS, rollout_batch
+
+    walker = dict(f_hz=[1.6], hip_phase_deg=[240.0], leg_amp_deg=[70.0], hip_amp_deg=[12.0], hip_offset_deg=[30.0])
+    mixed = dict(f_hz=[2.0, 1.6, 1.9], hip_phase_deg=[90.0, 240.0, 180.0], leg_amp_deg=[130.0, 70.0, 120.0],
+                 hip_amp_deg=[32.0, 12.0, 28.0], hip_offset_deg=[40.0, 30.0, 40.0])
+    alone = rollout_batch("C6", 0.1, **walker, rollout_s=2.5, backend=CPU)
+    batch = rollout_batch("C6", 0.1, **mixed, rollout_s=2.5, backend=CPU)
+    for col in COLUMNS + EXTRA_COLUMNS:
+        assert str(np.asarray(alone[col])[0]) == str(np.asarray(batch[col])[1]), col
+    c = rollout_batch("C6", 0.1, **mixed, rollout_s=2.5)
+    np.testing.assert_array_equal(batch["fell"], c["fell"])
+    assert c["fell"].tolist() == [True, False, True]
+    assert np.nanmax(np.abs(batch["fall_time_s"] - c["fall_time_s"])) < 0.2
