@@ -13,6 +13,7 @@ SIM_COMMANDS: dict[str, tuple[str, str]] = {
     "merge": ("pengu_sim.sweep.cli:merge", "Merge shards of a sweep into one results folder."),
     "report": ("pengu_sim.report.cli:report", "Figures and tables of a sweep."),
     "bench": ("pengu_sim.bench:bench", "Runner throughput against bare MuJoCo stepping."),
+    "bench-warp": ("pengu_sim.backends.warp_bench:bench_warp", "Warp backend (GPU) rollouts/s and paper-grid GPU-hours."),
     "serve": ("pengu_sim.sitl.cli:serve", "SITL: the firmware core + MuJoCo behind a pseudo-terminal."),
 }
 

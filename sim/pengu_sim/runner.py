@@ -227,7 +227,7 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
                   controller_factory: Callable | None = None, control_rate_hz: float | None = None,
                   model=None, imu_model: Bno055 | None = None,
                   perturbation: PosePerturbation | None = None,
-                  backend: str = "mujoco") -> dict[str, np.ndarray]:
+                  backend="mujoco") -> dict[str, np.ndarray]:
     """Run one rollout per entry of the 1-D parameter arrays (degrees, Hz); see module doc.
 
     Returns the docs/DESIGN.md §4 columns (all but ``robust``) plus EXTRA_COLUMNS, row i
@@ -244,7 +244,8 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
     """
     from pengu_sim.backends import parse_backend
 
-    parse_backend(backend)
+    if not callable(backend):
+        parse_backend(backend)
     cfg = get_config(config)
     criteria = criteria or Criteria()
     arrays = [np.atleast_1d(np.asarray(a, dtype=np.float64)) for a in

@@ -124,3 +124,39 @@ def test_row_independent_of_its_batch_and_falls_agree():
     np.testing.assert_array_equal(batch["fell"], c["fell"])
     assert c["fell"].tolist() == [True, False, True]
     assert np.nanmax(np.abs(batch["fall_time_s"] - c["fall_time_s"])) < 0.2
+
+
+@needs_warp
+@needs_shim
+def test_bench_warp_runs_on_the_cpu_device():
+    """The device script, tiny: `pengu sim bench-warp --device cpu --worlds 4 --seconds 0.2 --json`."""
+    import json
+
+    from click.testing import CliRunner
+
+    from pengu.cli.main import cli as main
+    from pengu_sim.bench import analytic_skip_frac
+    from pengu_sim.sweep import evaluator as ev
+    from pengu_sim.sweep.grid import PAPER
+
+    res = CliRunner().invoke(main, ["sim", "bench-warp", "--device", "cpu", "--worlds", "4", "--seconds", "0.2",
+                                    "--no-check", "--processes", "1", "--json"])
+    assert res.exit_code == 0, res.output
+    r = json.loads(res.stdout)
+    (size,) = r["sizes"]
+    assert size["worlds"] == 4 and size["rollouts_per_s"] > 0 and size["sim_warning"] == 0
+    assert size["full_trial_s"] > size["wall_s"]          # 2.2 s simulated, a 15 s trial estimated
+    assert 0 < size["device_frac"] < 1 and 0 < size["host_frac"] < 1
+    assert r["paper_rollouts"] == PAPER.n_rollouts
+    assert r["analytic_skip_frac"] == pytest.approx(analytic_skip_frac(ev.REAL), abs=1e-6)
+    assert r["paper_gpu_hours_shortcuts"] == pytest.approx(r["paper_gpu_hours_full"] * (1 - r["analytic_skip_frac"]),
+                                                           rel=0.01)
+
+
+def test_bench_warp_rejects_bad_sizes():
+    from click.testing import CliRunner
+
+    from pengu.cli.main import cli as main
+
+    res = CliRunner().invoke(main, ["sim", "bench-warp", "--worlds", "0,1024"])
+    assert res.exit_code != 0 and "every world count in 1..1000000" in res.output

@@ -26,18 +26,31 @@ def parse_backend(backend: str) -> tuple[str, str | None]:
     return name, (device or None)
 
 
+def quiet_warp(warp) -> None:
+    """No start-up banner and no per-module load lines on stdout (--json output stays parseable)."""
+    warp.config.log_level = getattr(warp, "LOG_WARNING", 30)
+    warp.config.quiet = True         # Warp before 1.10 reads this one
+
+
 def warp_missing() -> str | None:
     """Why the warp backend cannot run here (None: it can)."""
     try:
+        import warp
+
+        quiet_warp(warp)             # before mujoco_warp initialises it
         import mujoco_warp  # noqa: F401
-        import warp  # noqa: F401
     except ImportError as e:
         return f"mujoco-warp is not installed ({e}); pip install -e '.[warp]'"
     return None
 
 
-def make_batch(backend: str, model, nsim: int, nthread: int = 1):
-    """A batch of nsim simulations of model with the mujoco.batch.Batch calls the runner uses."""
+def make_batch(backend, model, nsim: int, nthread: int = 1):
+    """A batch of nsim simulations of model with the mujoco.batch.Batch calls the runner uses.
+
+    backend: a name (parse_backend) or a factory ``f(model, nsim, nthread)`` (the GPU bench
+    passes one to keep the batches it times)."""
+    if callable(backend):
+        return backend(model, nsim, nthread)
     name, device = parse_backend(backend)
     if name == "mujoco":
         from mujoco import batch as mjbatch

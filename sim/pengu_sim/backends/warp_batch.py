@@ -32,6 +32,8 @@ Differences from ``mujoco.batch.Batch`` (none of which the runner relies on):
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 #: MjData fields bind() knows: name -> per-world width (None: the Warp array's own shape)
@@ -64,13 +66,20 @@ def contact_capacity(model) -> tuple[int, int]:
     return ncon, ncon * max(rows_per_con, 1) + neq + nlim + 8
 
 
-def default_device() -> str:
-    """The Warp device a plain ``warp`` backend uses: the first CUDA device, else the CPU."""
+def warp_module():
+    """warp, initialised without its start-up banner (stdout stays the caller's, e.g. for --json)."""
     import warp as wp
 
-    wp.config.quiet = True
+    from pengu_sim.backends import quiet_warp
+
+    quiet_warp(wp)
     wp.init()
-    return "cuda:0" if wp.is_cuda_available() else "cpu"
+    return wp
+
+
+def default_device() -> str:
+    """The Warp device a plain ``warp`` backend uses: the first CUDA device, else the CPU."""
+    return "cuda:0" if warp_module().is_cuda_available() else "cpu"
 
 
 class WarpBatch:
@@ -79,8 +88,8 @@ class WarpBatch:
     def __init__(self, model, nsim: int, nthread: int = 1, device: str | None = None,
                  park_keyframe: int | None = None, use_graph: bool = True, deterministic: bool = True) -> None:
         import mujoco
-        import warp as wp
 
+        wp = warp_module()
         import mujoco_warp as mjw
 
         if nsim < 1:
@@ -109,6 +118,9 @@ class WarpBatch:
         self._parked = np.zeros(self.nsim, dtype=bool)
         self._overflow = np.zeros(self.nsim, dtype=np.int64)
         self._graphs: dict[int, tuple] = {}
+        #: wall-clock seconds spent: stepping on the device, moving fields across; the start of every rollout call
+        self.timing = {"device_s": 0.0, "transfer_s": 0.0, "setup_s": 0.0}
+        self.call_starts: list[float] = []
 
     # -- fields ---------------------------------------------------------------------------------
 
@@ -197,17 +209,28 @@ class WarpBatch:
         if np.any(self._parked[ids]):
             raise ValueError(f"WarpBatch.rollout: worlds {np.flatnonzero(self._parked[ids])[:5].tolist()} "
                              "were left out of an earlier call and parked; they cannot be resumed")
+        t0 = time.perf_counter()
+        self.call_starts.append(t0)
         self._park(ids)
-        self._push()
         graph, rec = self._graph(int(nstep))
+        t1 = time.perf_counter()
+        self._push()
+        t2 = time.perf_counter()
         with self._wp.ScopedDevice(self._dev):
             if graph is None:
                 self._steps(int(nstep), rec)
             else:
                 self._wp.capture_launch(graph)
-        out = rec.numpy()[ids].astype(np.float64)
+            self._wp.synchronize_device(self._dev)
+        t3 = time.perf_counter()
+        out = rec.numpy()
+        out = (out if ids.size == self.nsim and np.array_equal(ids, np.arange(self.nsim)) else out[ids]).astype(np.float64)
         self._pull()
         self._flag_warnings(ids, out)
+        t4 = time.perf_counter()
+        self.timing["setup_s"] += t1 - t0
+        self.timing["device_s"] += t3 - t2
+        self.timing["transfer_s"] += (t2 - t1) + (t4 - t3)
         return {"sensordata": out}
 
     def _park(self, ids: np.ndarray) -> None:
