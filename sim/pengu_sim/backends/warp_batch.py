@@ -100,7 +100,9 @@ class WarpBatch:
         self.nthread = nthread                        # kept for the C batch's signature; unused
         self.device = device or default_device()
         self._dev = wp.get_device(self.device)
-        self.use_graph = use_graph
+        # the solver's convergence loop is a conditional graph node on CUDA (driver >= 12.4);
+        # without one the steps run uncaptured (the loop then tests convergence on the host)
+        self.use_graph = use_graph and (not self._dev.is_cuda or wp.is_conditional_graph_supported())
         ncon, njmax = contact_capacity(model)
         self.nconmax, self.njmax = ncon, njmax
         with wp.ScopedDevice(self._dev):
