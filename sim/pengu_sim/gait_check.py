@@ -62,6 +62,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from pengu.errors import SimError
+from pengu_sim.sweep.columns import GAIT_CHECK_COLUMNS as _REGISTERED
+
 #: per-foot contact-force sensors (contact, data="force", reduce="netforce": world-frame net force on the foot)
 FORCE_SENSORS = ("foot_l_force", "foot_r_force")
 #: a foot "carries most of the load" at this share of the total normal force or more
@@ -69,11 +72,7 @@ SINGLE_LOAD_SHARE = 0.8
 #: ... of a total normal force of at least this fraction of the robot's weight (not an impact or a hop)
 MIN_LOAD_FRAC = 0.3
 
-GAIT_CHECK_COLUMNS = (
-    "clear_l_max_m", "clear_r_max_m", "clear_med_m", "contact_changes_per_stride", "torso_roll_rms_deg",
-    "single_load_frac", "lean_loaded_frac", "torso_pitch_range_deg", "loop_violation_max_m",
-    "penetration_max_m", "vel_clip_frac", "torso_clamp_frac",
-)
+GAIT_CHECK_COLUMNS = tuple(_REGISTERED)   # names and types: pengu_sim.sweep.columns
 
 
 def lowest_point(kind: str, size: np.ndarray, pos: np.ndarray, mat: np.ndarray) -> np.ndarray:
@@ -97,7 +96,7 @@ def lowest_point(kind: str, size: np.ndarray, pos: np.ndarray, mat: np.ndarray) 
     if kind == "box":
         corner = -np.sign(rz) * size[..., 0:3]
         return pos + (r @ corner[..., None])[..., 0]
-    raise ValueError(f"foot geom type {kind!r}: the gait check knows ellipsoid, sphere, capsule, box")
+    raise SimError(f"foot geom type {kind!r}: the gait check knows ellipsoid, sphere, capsule, box")
 
 
 def lowest_vertex(verts: np.ndarray, pos: np.ndarray, mat: np.ndarray) -> np.ndarray:
@@ -149,7 +148,7 @@ class GaitProbe:
         self.kinds = [names.get(int(model.geom_type[g]), str(int(model.geom_type[g]))) for g in self.feet]
         for k in self.kinds:
             if k not in names.values():
-                raise ValueError(f"foot geom type {k}: the gait check knows {', '.join(names.values())}")
+                raise SimError(f"foot geom type {k}: the gait check knows {', '.join(names.values())}")
         self.sizes = [model.geom_size[g].copy() for g in self.feet]
         self.verts = [None] * len(self.feet)            # a mesh foot: its vertices in the geom frame
         for i, g in enumerate(self.feet):
@@ -163,7 +162,7 @@ class GaitProbe:
             self.floor_z = 0.0
         free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
         if len(free) != 1:
-            raise ValueError(f"the gait check needs one free root joint, the model has {len(free)}")
+            raise SimError(f"the gait check needs one free root joint, the model has {len(free)}")
         self.root_body = int(model.jnt_bodyid[free[0]])
         self.root_dof = int(model.jnt_dofadr[free[0]])
         self.weight_n = float(model.body_subtreemass[self.root_body]) * float(-model.opt.gravity[2])

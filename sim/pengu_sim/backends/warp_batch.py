@@ -13,22 +13,25 @@ and every metric run unchanged on the host; only the physics moves to the
 Warp device (float32, mujoco_warp's own algorithms: docs/gpu.md).
 
 Per ``rollout(nstep)`` call: the host mirrors of the state fields the caller
-changed (ctrl every tick; qpos after a pose perturbation) are uploaded, one
-captured graph runs ``nstep`` ``mujoco_warp.step`` calls for all worlds and
-copies sensordata after every step into a device record buffer, and the
-record plus every bound field come back in one transfer each.
+changed (ctrl every tick; qpos after a pose perturbation; the whole state
+when the shared settle is forked) are uploaded, one captured graph runs
+``nstep`` ``mujoco_warp.step`` calls for all worlds and copies sensordata
+after every step into a device record buffer, and the record, the outputs
+and the state the step changes come back, one transfer each.
 
 Differences from ``mujoco.batch.Batch`` (none of which the runner relies on):
 
-- every world steps in every call (a GPU steps a batch at once); a world
-  left out of ``ids`` is *parked*: reset to ``park_keyframe`` so a fallen
-  robot costs nothing and never blows up the batch's solver iterations. A
-  parked world cannot come back (``ids`` naming one raises ValueError).
+- every world steps in every call (a GPU steps a batch at once). A world
+  left out of ``ids`` does not pause: it is *parked*, reset to
+  ``park_keyframe`` and stepped on from there, so that a fallen robot costs
+  no extra solver iterations and never blows up. One brought back into
+  ``ids`` goes on from the state its host mirror holds: write the state it
+  should have first (as the runner's shared-settle fork does).
 - ``warning``: (nsim, mjNWARNING, 2) counters like MjData.warning, raised
   (index mjWARN_BADQACC) when a world's state goes non-finite or its
   contact/constraint buffers overflow (mujoco_warp's ``Data.overflow``).
-- ``bind`` knows the fields in ``FIELDS``; outputs are float64 copies
-  refreshed after every call, as the C batch's output fields are.
+- ``bind`` knows the fields in ``FIELDS``, as float64 host mirrors; the
+  outputs are refreshed after every call, as the C batch's are.
 """
 from __future__ import annotations
 
@@ -36,12 +39,15 @@ import time
 
 import numpy as np
 
-#: MjData fields bind() knows: name -> per-world width (None: the Warp array's own shape)
-STATE_FIELDS = ("qpos", "qvel", "act", "ctrl")
+#: the integration state (mjSTATE_INTEGRATION), host-writable; stepping changes EVOLVING, not the inputs
+EVOLVING = ("time", "qpos", "qvel", "act", "history", "qacc_warmstart", "plastic")
+INPUTS = ("ctrl", "qfrc_applied", "xfrc_applied", "eq_active", "mocap_pos", "mocap_quat", "userdata",
+          "plugin_state")
+STATE_FIELDS = EVOLVING + INPUTS
 OUTPUT_FIELDS = ("sensordata", "geom_xpos", "geom_xmat", "xpos", "xmat", "xquat", "site_xpos",
-                 "qfrc_constraint", "qacc", "time")
+                 "qfrc_constraint", "qacc")
 FIELDS = STATE_FIELDS + OUTPUT_FIELDS
-_ROTATIONS = ("geom_xmat", "xmat")   # (nworld, n, 3, 3) in Warp, (nsim, n, 9) in MuJoCo
+_NOT_IN_WARP = ("plugin_state",)     # MuJoCo Warp has no plugins: an empty field only
 
 
 def contact_capacity(model) -> tuple[int, int]:
@@ -49,8 +55,8 @@ def contact_capacity(model) -> tuple[int, int]:
 
     Only explicit <pair>s collide in Pengu's scene (every geom has contype 0),
     and mujoco_warp's plane-convex collision returns at most 4 points per pair;
-    each contact takes 2 (condim - 1) pyramidal rows (or condim elliptic), each
-    connect equality 3 rows. The overflow check catches anything beyond.
+    each contact takes 2 (condim - 1) pyramidal rows (condim elliptic), a
+    connect equality 3 rows, a weld 6. The overflow check catches anything beyond.
     """
     import mujoco
 
@@ -60,8 +66,8 @@ def contact_capacity(model) -> tuple[int, int]:
         ncon = 4 * max(int(model.npair), 1)
     dim = int(np.max(model.pair_dim)) if model.npair else 6
     rows_per_con = dim if model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC else 2 * (dim - 1)
-    neq = int(np.sum(model.eq_type == mujoco.mjtEq.mjEQ_CONNECT)) * 3 + \
-        int(np.sum(model.eq_type != mujoco.mjtEq.mjEQ_CONNECT)) * 6
+    eq_rows = {int(mujoco.mjtEq.mjEQ_CONNECT): 3, int(mujoco.mjtEq.mjEQ_WELD): 6}
+    neq = sum(eq_rows.get(int(t), 1) for t in model.eq_type)
     nlim = int(np.sum(model.jnt_limited)) + int(np.sum(model.dof_frictionloss > 0))
     return ncon, ncon * max(rows_per_con, 1) + neq + nlim + 8
 
@@ -86,7 +92,8 @@ class WarpBatch:
     """nsim worlds of one MjModel on a Warp device (module doc)."""
 
     def __init__(self, model, nsim: int, nthread: int = 1, device: str | None = None,
-                 park_keyframe: int | None = None, use_graph: bool = True, deterministic: bool = True) -> None:
+                 park_keyframe: int | None = None, use_graph: bool = True, deterministic: bool = True,
+                 nconmax: int | None = None, njmax: int | None = None) -> None:
         import mujoco
 
         wp = warp_module()
@@ -103,15 +110,15 @@ class WarpBatch:
         # the solver's convergence loop is a conditional graph node on CUDA (driver >= 12.4);
         # without one the steps run uncaptured (the loop then tests convergence on the host)
         self.use_graph = use_graph and (not self._dev.is_cuda or wp.is_conditional_graph_supported())
-        ncon, njmax = contact_capacity(model)
-        self.nconmax, self.njmax = ncon, njmax
+        ncon, nj = contact_capacity(model)
+        self.nconmax, self.njmax = nconmax or ncon, njmax or nj
+        self._mjd = mujoco.MjData(model)              # the C batch's per-world field shapes
+        mujoco.mj_forward(model, self._mjd)
         with wp.ScopedDevice(self._dev):
             self.m = mjw.put_model(model)
             if deterministic:   # stable contact and constraint order: a row does not depend on the run
                 self.m.opt.deterministic = int(mjw.DeterminismType.ALL)
-            d0 = mujoco.MjData(model)
-            mujoco.mj_forward(model, d0)
-            self.d = mjw.put_data(model, d0, nworld=self.nsim, nconmax=ncon, njmax=njmax)
+            self.d = mjw.put_data(model, self._mjd, nworld=self.nsim, nconmax=self.nconmax, njmax=self.njmax)
         self.park_keyframe = (park_keyframe if park_keyframe is not None else (0 if model.nkey else -1))
         self.warning = np.zeros((self.nsim, int(mujoco.mjtWarning.mjNWARNING), 2), dtype=np.int32)
         self._bad = int(mujoco.mjtWarning.mjWARN_BADQACC)
@@ -126,21 +133,27 @@ class WarpBatch:
 
     # -- fields ---------------------------------------------------------------------------------
 
-    def _device_array(self, name: str):
-        return getattr(self.d, name)
+    def _shape(self, name: str) -> tuple:
+        return (self.nsim,) + np.shape(getattr(self._mjd, name))
 
     def _fetch(self, name: str) -> np.ndarray:
-        a = self._device_array(name).numpy()
-        if name in _ROTATIONS:
-            a = a.reshape(a.shape[0], a.shape[1], 9)
-        elif name == "time":
-            a = a.reshape(-1)
-        return a
+        if name in _NOT_IN_WARP:
+            return np.zeros(self._shape(name))
+        return getattr(self.d, name).numpy().reshape(self._shape(name))
+
+    def _upload(self, name: str, host: np.ndarray) -> None:
+        if name in _NOT_IN_WARP:
+            return
+        arr = getattr(self.d, name)
+        dtype = bool if arr.dtype is self._wp.bool else np.float32
+        arr.assign(host.reshape(arr.shape + getattr(arr.dtype, "_shape_", ())).astype(dtype))
 
     def bind(self, name: str) -> np.ndarray:
         """A (nsim, ...) float64 host array over an MjData field (state fields writable)."""
         if name not in FIELDS:
             raise ValueError(f"WarpBatch.bind: field {name!r} not mirrored; one of {', '.join(FIELDS)}")
+        if name in _NOT_IN_WARP and np.size(getattr(self._mjd, name)):
+            raise ValueError(f"WarpBatch.bind: {name} is not empty in this model, and MuJoCo Warp has none")
         if name not in self._host:
             arr = np.array(self._fetch(name), dtype=np.float64)
             if name in STATE_FIELDS:
@@ -154,11 +167,14 @@ class WarpBatch:
         """Upload the state fields the host changed since the last exchange."""
         for name, host in self._host.items():
             if name in STATE_FIELDS and not np.array_equal(host, self._sent[name]):
-                self._device_array(name).assign(host.astype(np.float32))
+                self._upload(name, host)
                 self._sent[name][...] = host
 
-    def _pull(self) -> None:
+    def _pull(self, inputs: bool = False) -> None:
+        """Refresh the host mirrors: outputs and the evolving state; the inputs too after a reset."""
         for name, host in self._host.items():
+            if name in INPUTS and not inputs:
+                continue
             new = self._fetch(name)
             if name in STATE_FIELDS:
                 host[...] = new
@@ -172,15 +188,15 @@ class WarpBatch:
 
     def reset(self, ids=None, keyframe=None, stage=None) -> None:
         """Reset the worlds ids (all by default) to keyframe (one, or one each; -1 = model defaults), then forward."""
-        wp, mjw = self._wp, self._mjw
         sel = np.arange(self.nsim) if ids is None else np.asarray(ids, dtype=np.int64).reshape(-1)
         key = np.full(self.nsim, -2, dtype=np.int32)                  # -2: not reset
         key[sel] = -1 if keyframe is None else np.broadcast_to(np.asarray(keyframe, dtype=np.int32), sel.shape)
-        with wp.ScopedDevice(self._dev):
+        self._push()                                                  # the others' writes are kept
+        with self._wp.ScopedDevice(self._dev):
             self._reset_rows(key)
-            mjw.forward(self.m, self.d)
+            self._mjw.forward(self.m, self.d)
         self._parked[sel] = False
-        self._pull()
+        self._pull(inputs=True)
 
     def _reset_rows(self, key: np.ndarray) -> None:
         """key (nsim,): keyframe per world, -1 = the model's defaults, -2 = leave as it is."""
@@ -208,15 +224,12 @@ class WarpBatch:
         if tuple(record) != ("sensordata",):
             raise ValueError(f"WarpBatch.rollout records sensordata only, not {record!r}")
         ids = np.arange(self.nsim) if ids is None else np.asarray(ids, dtype=np.int64).reshape(-1)
-        if np.any(self._parked[ids]):
-            raise ValueError(f"WarpBatch.rollout: worlds {np.flatnonzero(self._parked[ids])[:5].tolist()} "
-                             "were left out of an earlier call and parked; they cannot be resumed")
         t0 = time.perf_counter()
         self.call_starts.append(t0)
-        self._park(ids)
         graph, rec = self._graph(int(nstep))
         t1 = time.perf_counter()
         self._push()
+        self._park(ids)
         t2 = time.perf_counter()
         with self._wp.ScopedDevice(self._dev):
             if graph is None:
@@ -226,7 +239,8 @@ class WarpBatch:
             self._wp.synchronize_device(self._dev)
         t3 = time.perf_counter()
         out = rec.numpy()
-        out = (out if ids.size == self.nsim and np.array_equal(ids, np.arange(self.nsim)) else out[ids]).astype(np.float64)
+        whole = ids.size == self.nsim and np.array_equal(ids, np.arange(self.nsim))
+        out = (out if whole else out[ids]).astype(np.float64)
         self._pull()
         self._flag_warnings(ids, out)
         t4 = time.perf_counter()
@@ -236,13 +250,16 @@ class WarpBatch:
         return {"sensordata": out}
 
     def _park(self, ids: np.ndarray) -> None:
-        leave = ~self._parked
-        leave[ids] = False
+        """Park the worlds that left ids since the last call; those back in ids go on."""
+        active = np.zeros(self.nsim, dtype=bool)
+        active[ids] = True
+        leave = ~active & ~self._parked
+        self._parked &= ~active
         if leave.any():
-            key = np.where(leave, self.park_keyframe, -2).astype(np.int32)
             with self._wp.ScopedDevice(self._dev):
-                self._reset_rows(key)
+                self._reset_rows(np.where(leave, self.park_keyframe, -2).astype(np.int32))
             self._parked |= leave
+            self._pull(inputs=True)      # the parked rows' inputs changed on the device (pushed just before)
 
     def _flag_warnings(self, ids: np.ndarray, rec: np.ndarray) -> None:
         """Count a warning for worlds whose state went non-finite or whose buffers overflowed."""

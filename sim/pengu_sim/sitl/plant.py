@@ -21,11 +21,14 @@ from typing import Protocol
 
 import numpy as np
 
-N_JOINTS = 5
+from pengu.constants import DEFAULT_VEL_LIMIT_RAD_S, N_JOINTS
+from pengu.errors import InvalidValue
+
 #: Time constant of the XM430's position loop as seen from the goal (a
 #: ~5 Hz first-order response at the default PID gains; an approximation).
 SERVO_TAU_S = 0.03
-VEL_LIMIT_RAD_S = math.radians(354.0)
+#: The XM430's commanded velocity limit (the firmware's default limit, protocol/robot.toml).
+VEL_LIMIT_RAD_S = DEFAULT_VEL_LIMIT_RAD_S
 #: Current drawn per rad of tracking error, plus the idle current (rough).
 AMP_PER_RAD = 1.2
 IDLE_CURRENT_A = 0.05
@@ -88,4 +91,4 @@ def make_plant(kind: str, config: str = "C6", mu: float = 0.1, seed: int = 0, se
         from pengu_sim.sitl.mujoco_plant import MujocoPlant
 
         return MujocoPlant(config, mu, seed=seed, ideal_imu=ideal_imu)
-    raise ValueError(f"unknown plant {kind!r} (kinematic, mujoco or emulated)")
+    raise InvalidValue(f"unknown plant {kind!r}: one of kinematic, mujoco, emulated")

@@ -19,7 +19,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from pengu.errors import SimError
+from pengu.errors import InvalidValue, SimError
 
 from . import evaluator as ev
 from .columns import COLUMNS, coerce
@@ -98,7 +98,8 @@ def run_task(evaluator: str, criteria: dict, config: str, mu: float,
     """Evaluate one batch of rollouts; returns (coerced columns, seconds, worker's code version).
 
     With the velocity shortcut (shortcuts.VELOCITY) the rows that fail the
-    velocity criterion analytically are recorded without simulating them.
+    velocity criterion analytically are recorded without simulating them; the
+    runner's shortcuts (shortcuts.SHARED_SETTLE, DECIDED_STOP) are passed on.
     """
     t0 = time.perf_counter()
     key = (evaluator, repr(sorted(criteria.items())))
@@ -108,27 +109,29 @@ def run_task(evaluator: str, criteria: dict, config: str, mu: float,
     arrays = {k: np.asarray(v, dtype=np.float64) for k, v in inputs.items()}
     n = len(arrays["f_hz"])
     if sc.VELOCITY not in shortcuts:
-        cols = sc.mark(_simulate(evaluator, crit, config, mu, arrays), np.ones(n, bool), np.full(n, ""))
+        cols = sc.mark(_simulate(evaluator, crit, config, mu, arrays, shortcuts), np.ones(n, bool),
+                       np.full(n, ""))
         return cols, time.perf_counter() - t0, ev.code_version(evaluator)
     skip, readings = sc.skip_mask(crit, arrays)
     rows = coerce(sc.skipped_rows(config, mu, crit, arrays, readings), n)
     skipped = sc.mark({**rows, **arrays}, rows["simulated"], rows["skip_reason"])
     sim = None
     if not skip.all():
-        sim = _simulate(evaluator, crit, config, mu, {k: a[~skip] for k, a in arrays.items()})
+        sim = _simulate(evaluator, crit, config, mu, {k: a[~skip] for k, a in arrays.items()}, shortcuts)
         m = int((~skip).sum())
         sim = sc.mark(sim, np.ones(m, bool), np.full(m, ""))
     return sc.combine(sim, skipped, skip), time.perf_counter() - t0, ev.code_version(evaluator)
 
 
 def _simulate(evaluator: str, crit, config: str, mu: float,
-              arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+              arrays: dict[str, np.ndarray], shortcuts: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
     fn = ev.resolve(evaluator)
     kwargs = dict(arrays)
     if crit is not None:
         kwargs["criteria"] = crit
     if evaluator == ev.REAL:
         kwargs["model"] = _model(config, mu)  # built once per process and (config, mu)
+        kwargs.update(sc.runner_options(shortcuts))
     n = len(arrays["f_hz"])
     try:
         rows = fn(config, mu, **kwargs)
@@ -320,7 +323,7 @@ def make_backend(spec: SweepSpec, workers: int) -> _Backend:
     if spec.backend == "ray":
         return RayBackend(spec.evaluator, spec.address, spec.workers)
     if spec.backend != "local":
-        raise SimError(f"--backend {spec.backend!r}: choose local or ray")
+        raise InvalidValue(f"--backend {spec.backend!r}: choose local or ray")
     if workers == 1:
         return InlineBackend(spec.evaluator)
     return ProcessBackend(spec.evaluator, workers)
@@ -477,12 +480,12 @@ def merge(dirs: list[Path], out: Path, single_file: Path | None = None) -> dict:
     for d in dirs:
         m = store.read_manifest(d)
         if m is None:
-            raise SimError(f"{d}: no {store.MANIFEST}; not a sweep folder")
+            raise InvalidValue(f"{d}: no {store.MANIFEST}; not a sweep folder")
         manifests.append(m)
     for d, m in zip(dirs[1:], manifests[1:]):
         diffs = store.describe_mismatch(manifests[0], m)
         if diffs:
-            raise SimError(f"{d} and {dirs[0]} are different sweeps: " + "; ".join(diffs))
+            raise InvalidValue(f"{d} and {dirs[0]} are different sweeps: " + "; ".join(diffs))
     manifest = dict(manifests[0])
     grid = Grid.from_dict(manifest["grid"])
     if single_file is not None:
@@ -500,10 +503,10 @@ def _check_single_file(path: Path, folders: list[Path]) -> None:
             path.resolve().relative_to(d.resolve())
         except ValueError:
             continue
-        raise SimError(f"--single-file {path}: inside the sweep folder {d}, where Parquet tools would "
+        raise InvalidValue(f"--single-file {path}: inside the sweep folder {d}, where Parquet tools would "
                        "count its rows twice; put it outside")
     if path.suffix != ".parquet":
-        raise SimError(f"--single-file {path}: name a .parquet file")
+        raise InvalidValue(f"--single-file {path}: name a .parquet file")
 
 
 def _merge_locked(dirs, out: Path, grid: Grid, files: dict[str, Path], single_file) -> dict:
