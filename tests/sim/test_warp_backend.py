@@ -160,3 +160,21 @@ def test_bench_warp_rejects_bad_sizes():
 
     res = CliRunner().invoke(main, ["sim", "bench-warp", "--worlds", "0,1024"])
     assert res.exit_code != 0 and "every world count in 1..1000000" in res.output
+
+
+@needs_warp
+@needs_shim
+def test_contact_overflow_is_a_warning_never_silent():
+    """Too small contact buffers (the standing robot touches at 8 points): the rollout ends as a
+    simulation warning, as a C MuJoCo warning would end it."""
+    from pengu_sim.backends.warp_batch import WarpBatch
+    from pengu_sim.runner import rollout_batch
+
+    def small(model, nsim, nthread):
+        return WarpBatch(model, nsim, device="cpu", nconmax=1)
+
+    walker = dict(f_hz=[1.6, 1.6], hip_phase_deg=[240.0, 200.0], leg_amp_deg=[70.0, 70.0],
+                  hip_amp_deg=[12.0, 12.0], hip_offset_deg=[30.0, 30.0])
+    rows = rollout_batch("C6", 0.1, **walker, rollout_s=0.5, backend=small)
+    assert rows["sim_warning"].all() and rows["fell"].all()
+    assert (rows["fall_time_s"] <= 0.011).all()     # in the first tick of the settle
