@@ -57,7 +57,8 @@ def test_standing_first_0_2s_agrees_to_float32():
     from pengu_sim.sensors import SensorLayout
 
     model = build_rollout_model("C6", 0.1)
-    found = [SensorLayout(model).contact_l, SensorLayout(model).contact_r]
+    lay = SensorLayout(model)
+    found = [lay.contact_l, lay.contact_r]
     key = np.full(4, model.key("neutral").id)
     c, w = mjbatch.Batch(model, nsim=4, nthread=1), WarpBatch(model, 4, device="cpu")
     for bt in (c, w):
@@ -178,3 +179,13 @@ def test_contact_overflow_is_a_warning_never_silent():
     rows = rollout_batch("C6", 0.1, **walker, rollout_s=0.5, backend=small)
     assert rows["sim_warning"].all() and rows["fell"].all()
     assert (rows["fall_time_s"] <= 0.011).all()     # in the first tick of the settle
+
+
+@needs_warp
+def test_bench_warp_rejects_an_unknown_device():
+    from click.testing import CliRunner
+
+    from pengu.cli.main import cli as main
+
+    res = CliRunner().invoke(main, ["sim", "bench-warp", "--device", "cuda:99"])
+    assert res.exit_code == 2 and "--device 'cuda:99': one of" in res.output

@@ -20,9 +20,11 @@ BACKENDS = ("mujoco", "warp")
 
 def parse_backend(backend: str) -> tuple[str, str | None]:
     """("mujoco" | "warp", Warp device or None) from "mujoco", "warp" or "warp:<device>"."""
+    from pengu.errors import InvalidValue
+
     name, _, device = str(backend).partition(":")
     if name not in BACKENDS or (name == "mujoco" and device):
-        raise ValueError(f"backend {backend!r}: one of mujoco, warp, warp:<device> (e.g. warp:cpu, warp:cuda:0)")
+        raise InvalidValue(f"backend {backend!r}: one of mujoco, warp, warp:<device> (e.g. warp:cpu, warp:cuda:0)")
     return name, (device or None)
 
 
@@ -58,7 +60,9 @@ def make_batch(backend, model, nsim: int, nthread: int = 1):
         return mjbatch.Batch(model, nsim=nsim, nthread=nthread)
     missing = warp_missing()
     if missing:
-        raise RuntimeError(f"backend {backend!r}: {missing}")
+        from pengu.errors import SimError
+
+        raise SimError(f"backend {backend!r}: {missing}")
     from pengu_sim.backends.warp_batch import WarpBatch
 
     return WarpBatch(model, nsim, nthread, device=device)

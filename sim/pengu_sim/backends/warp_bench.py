@@ -270,7 +270,16 @@ def bench_warp(worlds, seconds, device, config, mu, seed, check, budget_s, proce
 
     missing = warp_missing()
     if missing:
-        raise click.ClickException(missing)
+        from pengu.errors import SimError
+
+        raise SimError(missing)
+    if device is not None:
+        from pengu.errors import InvalidValue
+        from pengu_sim.backends.warp_batch import warp_module
+
+        known = [d.alias for d in warp_module().get_devices()]
+        if device not in known:
+            raise InvalidValue(f"--device {device!r}: one of {', '.join(known)} on this machine")
     echo = (lambda s: click.echo(s, err=True)) if as_json else click.echo
     r = run_warp_bench(worlds, seconds, device, config.upper(), mu, seed, check, budget_s,
                        deterministic=not nondeterministic, processes=processes, process_worlds=process_worlds,
