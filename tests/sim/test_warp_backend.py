@@ -16,20 +16,27 @@ MISSING = warp_missing()
 needs_warp = pytest.mark.skipif(MISSING is not None, reason=f"warp backend not tested: {MISSING}")
 
 CPU = "warp:cpu"
-#: |Δqpos| bound over the first 0.2 s with the controller and the pose perturbation
-#: (a contact event decided by float32-level differences can land 1 ms apart and
-#: then drifts ~1e-5 per 10 ms: measured at most 4.9e-5 over these 8 worlds; a
-#: 10 % error in the Warp model's friction, contact stiffness or joint damping
-#: gives 3e-4 .. 1.7e-3 over the same 0.2 s)
-QPOS_TOL_MOVING = 1e-4
+#: |Δqpos| over the first 0.2 s with the controller and the pose perturbation, at μ 0.5
+#: (8 worlds): most worlds agree to float32 level (measured median 3.5e-7); a contact
+#: event decided by float32-level differences can land 1 ms apart, after which that
+#: world drifts ~1e-5 per 10 ms (measured max 9.9e-5; 5.3e-5 over 32 other worlds).
+#: A 10 % error on the Warp side in friction, contact stiffness or joint damping, or
+#: condim 3, moves the median world by 1.7e-4 .. 1.1e-3. (At μ 0.1 the sliding soles'
+#: stick-slip switches part every world within 0.2 s, median 4.8e-5, max 1.7e-4 over
+#: 32 worlds: there the walkers' success and speed are compared instead.)
+QPOS_TOL_MEDIAN = 1e-5
+QPOS_TOL_ANY = 2e-4
 #: ... standing still on the soles from the neutral keyframe (no contact event):
 #: measured 7.7e-7 after 200 steps; storing the C state in float32 alone gives 3e-7
 QPOS_TOL_STANDING = 1e-5
-#: |Δ fwd_speed| of a documented walker: the C backend's own speed for the C6
-#: walker spans 0.1070 .. 0.1121 m/s over 16 draws of the pose perturbation, a
-#: spread float32 physics reaches by chaos within a few strides (paired
-#: differences measured: <= 0.0026 m/s on C6, <= 0.0013 m/s on C1, seeds 0-7)
+#: |Δ fwd_speed| of a documented walker: the C backend's own speed for the C6 walker
+#: spans 0.0987 .. 0.1086 m/s over 16 draws of the pose perturbation (std 0.0023), a
+#: spread float32 physics reaches by chaos within a few strides (paired differences
+#: measured over seeds 0-7: <= 0.0023 m/s on C6, <= 0.0034 m/s on C1)
 SPEED_TOL_M_S = 0.005
+#: |Δ fall_time_s| of the falling controllers below: the C backend's own fall times
+#: over 16 draws of the pose perturbation span 0.085 s and 0.254 s
+FALL_TOL_S = 0.3
 
 GAITS = dict(f_hz=np.array([1.6, 1.5, 1.7, 1.6, 1.4, 1.8, 1.6, 1.55]),
              hip_phase_deg=np.array([240.0, 200, 280, 0, 90, 240, 180, 300]),
@@ -80,11 +87,13 @@ def test_first_0_2s_with_controller_and_perturbation():
     from pengu_sim.runner import rollout_batch
 
     kw = dict(GAITS, settle_s=0.0, rollout_s=0.2, record=True)
-    c = rollout_batch("C6", 0.1, **kw)
-    w = rollout_batch("C6", 0.1, **kw, backend=CPU)
+    c = rollout_batch("C6", 0.5, **kw)
+    w = rollout_batch("C6", 0.5, **kw, backend=CPU)
     np.testing.assert_array_equal(c["perturb_roll_deg"], w["perturb_roll_deg"])
     dev = np.abs(c["trace"]["qpos"] - w["trace"]["qpos"]).max(axis=(1, 2))
-    assert dev.max() <= QPOS_TOL_MOVING, f"max |dqpos| per world {np.array2string(dev, precision=2)}"
+    shown = np.array2string(dev, precision=2)
+    assert np.median(dev) <= QPOS_TOL_MEDIAN, f"max |dqpos| per world {shown}"
+    assert dev.max() <= QPOS_TOL_ANY, f"max |dqpos| per world {shown}"
     # the firmware saw nearly the same robot: its goals agree to well below a servo tick (0.088 deg)
     assert np.abs(c["trace"]["goal_rad"] - w["trace"]["goal_rad"]).max() < np.radians(0.088)
 
@@ -124,7 +133,7 @@ def test_row_independent_of_its_batch_and_falls_agree():
     c = rollout_batch("C6", 0.1, **mixed, rollout_s=2.5)
     np.testing.assert_array_equal(batch["fell"], c["fell"])
     assert c["fell"].tolist() == [True, False, True]
-    assert np.nanmax(np.abs(batch["fall_time_s"] - c["fall_time_s"])) < 0.2
+    assert np.nanmax(np.abs(batch["fall_time_s"] - c["fall_time_s"])) <= FALL_TOL_S
 
 
 @needs_warp
