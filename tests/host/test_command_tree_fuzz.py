@@ -309,6 +309,7 @@ def _spec(files) -> dict[tuple[str, ...], dict]:
         ("sim", "report"): {"base": {"DIRS": str(files["sweepdir"]["good"])},
                             "kinds": {"DIRS": "in:sweepdir", "--out": "out:dir"}},
         ("sim", "bench"): {"base": {}, "kinds": {"--evaluator": "text"}},
+        ("sim", "bench-warp"): {"base": {}, "kinds": {"--worlds": "text", "--device": "text", "--config": "config"}},
         ("sim", "serve"): {"base": {}, "kinds": {"--port-file": "out:file"}},
         ("analyze", "trial"): {"base": {"MOCAP": str(files["mocap"]["good"])},
                                "kinds": {"MOCAP": "in:mocap", "--power": "in:power", "--mass-model": "in:massmodel",
@@ -462,6 +463,7 @@ def stubbed():
     """Replace every entry point that would start real work by a Reached raiser."""
     import pengu.analysis.table as table
     import pengu.analysis.trial as trial
+    import pengu_sim.backends.warp_bench as warp_bench
     import pengu_sim.bench as bench
     import pengu_sim.model as model
     import pengu_sim.render as render
@@ -490,7 +492,8 @@ def stubbed():
     mp = pytest.MonkeyPatch()
     for mod, attr in ((runner, "rollout_batch"), (runner, "build_rollout_model"), (model, "build_model"), (render, "configs_figure"),
                       (bench, "run_bench"), (engine, "run_sweep"), (engine, "merge"), (build, "make_report"),
-                      (plant, "make_plant"), (server, "Server"), (table, "analyze_list")):
+                      (plant, "make_plant"), (server, "Server"), (table, "analyze_list"),
+                      (warp_bench, "run_warp_bench")):
         mp.setattr(mod, attr, reached(f"{mod.__name__}.{attr}"))
     mp.setattr(trial, "analyze_trial", read_then_reach)
     yield

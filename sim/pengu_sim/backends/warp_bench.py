@@ -266,19 +266,21 @@ def _worlds(ctx, param, value: str) -> list[int]:
 def bench_warp(worlds, seconds, device, config, mu, seed, check, budget_s, processes, process_worlds,
                nondeterministic, as_json):
     """Warp backend (MuJoCo Warp) rollouts/s at 1k-8k worlds and the paper grid in GPU-hours."""
+    import re
+
+    from pengu.errors import InvalidValue, SimError
     from pengu_sim.backends import warp_missing
 
+    if device is not None and not re.fullmatch(r"cpu|cuda(:\d+)?", device):
+        raise InvalidValue(f"--device {device[:40]!r}: cpu, cuda or cuda:<index>")
     missing = warp_missing()
     if missing:
-        from pengu.errors import SimError
-
         raise SimError(missing)
     if device is not None:
-        from pengu.errors import InvalidValue
         from pengu_sim.backends.warp_batch import warp_module
 
         known = [d.alias for d in warp_module().get_devices()]
-        if device not in known:
+        if device not in known and not (device == "cuda" and any(k.startswith("cuda") for k in known)):
             raise InvalidValue(f"--device {device!r}: one of {', '.join(known)} on this machine")
     echo = (lambda s: click.echo(s, err=True)) if as_json else click.echo
     r = run_warp_bench(worlds, seconds, device, config.upper(), mu, seed, check, budget_s,
