@@ -90,10 +90,11 @@ def trace_metrics(tr, roll_tr, k_m0, k_end, f, dtc, n_w):
         lat = ((p - p0[:, None, :]) * nrm[:, None, :]).sum(axis=2)
         lat = np.where(valid, lat, 0.0)
         cs = np.concatenate([np.zeros((n, 1)), np.cumsum(lat, axis=1)], axis=1)
-        hi_i = np.clip(idx + a[:, None], 0, n_w + 1)
+        # the mean of the w samples idx - b + 1 .. idx + a (one period: zero for a sway at f)
+        hi_i = np.clip(idx + a[:, None] + 1, 0, n_w + 1)
         lo_i = np.clip(idx - b[:, None] + 1, 0, n_w + 1)
         avg = (np.take_along_axis(cs, hi_i, 1) - np.take_along_axis(cs, lo_i, 1)) / w[:, None]
-        ok = valid & (idx - b[:, None] + 1 >= k_m0) & (idx + a[:, None] - 1 <= k_end[:, None])
+        ok = valid & (idx - b[:, None] + 1 >= k_m0) & (idx + a[:, None] <= k_end[:, None])
         cnt = ok.sum(axis=1)
         ms = np.where(ok, (lat - avg) ** 2, 0.0).sum(axis=1) / np.maximum(cnt, 1)
         return np.where(cnt > 0, np.sqrt(2.0 * ms), np.nan)
@@ -154,16 +155,15 @@ def trace_metrics(tr, roll_tr, k_m0, k_end, f, dtc, n_w):
 
 def off_spell_lengths(off: np.ndarray) -> np.ndarray:
     """Per sample of a (n, T) bool array: the length of the off-spell it belongs to (0 where on)."""
+    off = np.asarray(off, dtype=bool)
     n, t = off.shape
-    prev = np.zeros_like(off)
-    prev[:, 1:] = off[:, :-1]
-    start = off & ~prev
-    it = np.int32 if n * (t + 1) < 2**31 else np.int64
-    rid = np.cumsum(start, axis=1, dtype=it)
-    gid = np.where(off, rid + (np.arange(n, dtype=it) * it(t + 1))[:, None], it(0))
-    counts = np.bincount(gid.ravel(), minlength=n * (t + 1))
-    counts[0] = 0
-    return np.where(off, counts[gid], 0)
+    edge = np.zeros((n, 1), dtype=np.int8)
+    d = np.diff(np.concatenate([edge, off.view(np.int8), edge], axis=1), axis=1).ravel()   # (n, t + 1)
+    # the padding ends every row's last spell, so spells never join across rows
+    lengths = np.flatnonzero(d == -1) - np.flatnonzero(d == 1)
+    out = np.zeros((n, t), dtype=np.int64)
+    out[off] = np.repeat(lengths, lengths)      # the True samples in row-major order, spell by spell
+    return out
 
 
 def support_fractions(contact: np.ndarray, s0: int, s_end: np.ndarray, max_gap: int) -> dict:

@@ -111,7 +111,7 @@ VELOCITY_READINGS = ("peak_to_peak", "literal", "hips_only", "simulated", "firmw
 TORSO_AMP_DEG = constants.DEFAULT_TORSO_AMP_DEG
 TORSO_PHASE_DEG = constants.DEFAULT_TORSO_PHASE_DEG
 RAMP_S = constants.SIM_TRIAL_RAMP_S
-CHUNK = 256
+CHUNK = 640     # rollouts stepped together at most (memory: ~0.2 MB of traces each)
 #: early_stop ends a rollout whose flight is longer than this: the longest
 #: flight rule any report needs (pengu_sim.report.analysis.FLIGHT_THRESHOLDS_S)
 DECIDED_FLIGHT_S = 0.1
@@ -510,11 +510,14 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
             c_ds[ids] += (cl & crr).sum(1); c_ss[ids] += (cl ^ crr).sum(1)
             fl = ~cl & ~crr
             c_fl[ids] += fl.sum(1); c_tot[ids] += sub
-            r = run[ids]; m = maxrun[ids]
-            for s in range(sub):
-                r = np.where(fl[:, s], r + 1, 0)
-                m = np.maximum(m, r)
-            run[ids] = r; maxrun[ids] = m
+            if fl.any():        # flight is rare: most ticks only reset the runs
+                r = run[ids]; m = maxrun[ids]
+                for s in range(sub):
+                    r = np.where(fl[:, s], r + 1, 0)
+                    m = np.maximum(m, r)
+                run[ids] = r; maxrun[ids] = m
+            else:
+                run[ids] = 0
             vel = rec[:, -1][:, lay.vel]        # servo speeds reached (simulated reading)
             v_ok[ids] += (np.abs(vel) < vmax).all(axis=1)
             v_tot[ids] += 1

@@ -6,14 +6,26 @@ float32 mujoco_warp against float64 C MuJoCo. docs/gpu.md explains the tolerance
 """
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
-from sim_helpers import WALKERS, needs_shim
+from sim_helpers import WALKERS
 
-from pengu_sim.backends import parse_backend, warp_missing
+from deps import optional
+from pengu_sim.backends import parse_backend, quiet_warp
 
-MISSING = warp_missing()
-needs_warp = pytest.mark.skipif(MISSING is not None, reason=f"warp backend not tested: {MISSING}")
+
+@pytest.fixture
+def warp_installed():
+    """mujoco-warp, an optional extra: skipped (failed under CI) without it; never there before Python 3.11."""
+    if sys.version_info < (3, 11):
+        pytest.skip("mujoco-warp needs Python >= 3.11: the warp backend is not tested here")
+    quiet_warp(optional("warp", "only the warp physics backend uses it (pip install -e '.[warp]')"))
+    optional("mujoco_warp", "only the warp physics backend uses it (pip install -e '.[warp]')")
+
+
+needs_warp = pytest.mark.usefixtures("warp_installed")
 
 CPU = "warp:cpu"
 #: |Δqpos| over the first 0.2 s with the controller and the pose perturbation, at μ 0.5
@@ -81,7 +93,6 @@ def test_standing_first_0_2s_agrees_to_float32():
 
 
 @needs_warp
-@needs_shim
 def test_first_0_2s_with_controller_and_perturbation():
     """rollout_batch on both backends, gait start at t = 0 (the firmware and the pose perturbation at once)."""
     from pengu_sim.runner import rollout_batch
@@ -99,7 +110,6 @@ def test_first_0_2s_with_controller_and_perturbation():
 
 
 @needs_warp
-@needs_shim
 @pytest.mark.parametrize("name", sorted(WALKERS))
 def test_walkers_agree(name):
     """The documented walkers: the same success, speeds within SPEED_TOL_M_S, over the whole 13 s trial."""
@@ -117,7 +127,6 @@ def test_walkers_agree(name):
 
 
 @needs_warp
-@needs_shim
 def test_row_independent_of_its_batch_and_falls_agree():
     """On the warp backend too, a row does not depend on its batch (fallen worlds are parked), and
     the controllers that fall on the C backend fall on Warp as well."""
@@ -137,7 +146,6 @@ def test_row_independent_of_its_batch_and_falls_agree():
 
 
 @needs_warp
-@needs_shim
 def test_bench_warp_runs_on_the_cpu_device():
     """The device script, tiny: `pengu sim bench-warp --device cpu --worlds 4 --seconds 0.2 --json`."""
     import json
@@ -173,7 +181,6 @@ def test_bench_warp_rejects_bad_sizes():
 
 
 @needs_warp
-@needs_shim
 def test_contact_overflow_is_a_warning_never_silent():
     """Too small contact buffers (the standing robot touches at 8 points): the rollout ends as a
     simulation warning, as a C MuJoCo warning would end it."""
