@@ -4,8 +4,8 @@ Hard dependencies (pyproject.toml, the shim) are checked once for the whole
 run by tests/conftest.py: a broken install fails, never skips. What is left
 are things the package does not install:
 
-- ``optional(module, why)``: a Python package of the ``[test]`` or ``[ray]``
-  extras only, used by no command of the package;
+- ``optional(module, why)``: a Python package of the ``[test]``, ``[ray]`` or
+  ``[warp]`` extras only, used by no command of the package without it;
 - ``tool(name, install)``: a program from the system (compilers, QEMU).
 
 Both skip on a developer machine, saying why, and fail under CI (CI=true),

@@ -237,7 +237,7 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
                   controller_factory: Callable | None = None, control_rate_hz: float | None = None,
                   model=None, imu_model: Bno055 | None = None,
                   perturbation: PosePerturbation | None = None, share_settle: bool = True,
-                  early_stop: bool = True) -> dict[str, np.ndarray]:
+                  early_stop: bool = True, backend="mujoco") -> dict[str, np.ndarray]:
     """Run one rollout per entry of the 1-D parameter arrays (degrees, Hz); see module doc.
 
     Returns the docs/DESIGN.md §4 columns (all but ``robust``) plus EXTRA_COLUMNS, row i
@@ -254,7 +254,13 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
     early_stop: end a rollout as soon as its success is decided false (a fall
       always ends it; with early_stop also a flight or a turn, see the module
       doc); success and robust are the same either way.
+    backend: who steps the physics, "mujoco" (C, default) or "warp[:device]" (MuJoCo
+    Warp, pengu_sim.backends; chunk is then the number of worlds per device call).
     """
+    from pengu_sim.backends import parse_backend
+
+    if not callable(backend):
+        parse_backend(backend)
     cfg = get_config(config)
     criteria = criteria or Criteria()
     arrays = [np.atleast_1d(np.asarray(a, dtype=np.float64)) for a in
@@ -277,7 +283,7 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
         parts.append(_run_chunk(model, cfg, [a[sl] for a in arrays], torso_amp[sl], torso_phase[sl],
                                 ramp_s, criteria, nthread, noise, seed, sched, record,
                                 factory, imu_model or BNO055, perturbation or POSE_PERTURBATION,
-                                share_settle, early_stop))
+                                share_settle, early_stop, backend))
     out: dict[str, np.ndarray] = {}
     for key in parts[0]:
         if key == "trace":
@@ -306,10 +312,10 @@ def _fork_state(bt, model, src: int, dst: np.ndarray) -> None:
 
 
 def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria, nthread, noise, seed,
-               sched: TickSchedule, record, factory, imu_model, perturbation, share_settle, early_stop):
-    from mujoco import batch as mjbatch
-
+               sched: TickSchedule, record, factory, imu_model, perturbation, share_settle, early_stop,
+               backend="mujoco"):
     from pengu_sim import perturb
+    from pengu_sim.backends import make_batch
     from pengu_sim.model import NEUTRAL_GOALS_RAD
     from pengu_sim.sensors import BatchSensors, SensorLayout, stream_ids
 
@@ -320,7 +326,7 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
     k_m0 = int(round(cr.warmup_s / dtc))           # first metric tick (window index)
     lay = SensorLayout(model)
 
-    bt = mjbatch.Batch(model, nsim=n, nthread=nthread)
+    bt = make_batch(backend, model, n, nthread)
     sd_bound = bt.bind("sensordata")
     probe = GaitProbe(model)
     probe_bound = {name: bt.bind(name) for name in probe.FIELDS if name != "site_xpos" or probe.needs_sites}
