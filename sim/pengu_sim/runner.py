@@ -40,10 +40,12 @@ extra sensor noise (off by default) are keyed by the row's inputs — so a row
 does not depend on which other rollouts share its batch or chunk (tests/sim
 check this bit for bit).
 
-Throughput (one core, CPU time, C6 at mu = 0.1, near-walker gaits, chunk 256):
-~77-79 k steps/s, 0.98-1.00x bare ``mj_step`` on the same walking workload
-(~94 % of the runner's time is inside ``mujoco.batch``; the rest is the shim
-tick and the numpy bookkeeping, which a chunk of 256 amortises).
+Throughput: ``pengu sim bench`` measures it against bare ``mj_step`` on the
+same motion (docs/sweep.md, "Speed"). Profiled on a whole paper plane (C3,
+mu = 0.3, A_leg 80 deg, its 252 kept rollouts in one call) about 83 % of the
+CPU time is inside ``mujoco.batch`` (under cProfile, which inflates the
+Python share); the rest is the shim tick, the BNO055 model, the gait check's
+per-tick samples and the numpy bookkeeping, amortised over the call.
 
 Metric definitions (window = gait start + ``Criteria.warmup_s`` .. end of the
 rollout or the fall; ``d`` = direction of travel = net COM displacement over the
