@@ -353,7 +353,7 @@ def unit_sample(k: int, seed: int, evaluator: str, grid=None) -> dict:
     for u in grid.units():
         by_leg.setdefault(u.leg_amp_deg, []).append(u)
     total_s = cpu_s = 0.0
-    per_leg, rollouts = {}, 0
+    per_leg, rollouts, steps = {}, 0, 0
     for leg, units in sorted(by_leg.items()):
         times = []
         for i in rng.choice(len(units), size=min(k, len(units)), replace=False):
@@ -366,11 +366,13 @@ def unit_sample(k: int, seed: int, evaluator: str, grid=None) -> dict:
                 cols, _, _ = engine.run_task(evaluator, crit, u.config, u.mu,
                                              {name: v[a:b] for name, v in inputs.items()}, on)
                 rollouts += int(np.asarray(cols["simulated"]).sum()) if "simulated" in cols else b - a
+                steps += int(np.asarray(cols["sim_steps"]).sum())
             times.append(time.process_time() - c0)
         per_leg[float(leg)] = round(float(np.mean(times)), 3)
         cpu_s += float(np.sum(times))
         total_s += float(np.mean(times)) * len(units)
     return {"units": sum(min(k, len(v)) for v in by_leg.values()), "simulated_rollouts": rollouts,
+            "trajectory_steps": steps, "trajectory_steps_per_cpu_s": round(steps / max(cpu_s, 1e-9), 1),
             "cpu_s": round(cpu_s, 1), "paper_cpu_hours": total_s / 3600, "cpu_s_per_unit_by_leg_amp": per_leg}
 
 
