@@ -11,8 +11,9 @@ tests/firmware/test_target_build.py against the target build itself.
 from __future__ import annotations
 
 import re
-import subprocess
 from pathlib import Path
+
+from repo_files import tracked_text_files
 
 ROOT = Path(__file__).resolve().parents[1]
 TOP = ("tests", "firmware", "host", "sim", "protocol", "docs", ".ci")
@@ -26,20 +27,8 @@ EXAMPLES = {"tests/test_docs_refs.py", "tests/test_doc_figures.py"}
 
 
 def _tracked_texts() -> dict[str, str]:
-    out = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout
-    texts = {}
-    for rel in out.decode().split("\0"):
-        path = ROOT / rel
-        if not rel or rel in EXAMPLES or rel.startswith("docs/examples/") or not path.is_file():
-            continue
-        data = path.read_bytes()
-        if b"\0" in data:
-            continue
-        try:
-            texts[rel] = data.decode("utf-8")
-        except UnicodeDecodeError:
-            continue
-    return texts
+    return {rel: text for rel, text in tracked_text_files().items()
+            if rel not in EXAMPLES and not rel.startswith("docs/examples/")}
 
 
 def _exists(ref: str, glob: bool) -> bool:

@@ -9,8 +9,9 @@ or as a relative link that resolves to it); every "DESIGN §n" (code comments) a
 from __future__ import annotations
 
 import re
-import subprocess
 from pathlib import Path
+
+from repo_files import tracked_text_files
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIGN = ROOT / "docs/DESIGN.md"
@@ -24,24 +25,6 @@ HEADING = re.compile(r"^#{2,4}\s+(\d+(?:\.\d+)*)\.?\s", re.M)
 
 # The section numbering the citations rely on (docs/DESIGN.md keeps it).
 TOP_SECTIONS = {"1": "robot", "2": "controller", "3": "method", "4": "architecture", "5": "modelling"}
-
-
-def tracked_text_files() -> dict[str, str]:
-    """Repository path -> text of every tracked file that is text."""
-    out = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout
-    texts = {}
-    for rel in out.decode().split("\0"):
-        path = ROOT / rel
-        if not rel or not path.is_file():
-            continue
-        data = path.read_bytes()
-        if b"\0" in data:
-            continue
-        try:
-            texts[rel] = data.decode("utf-8")
-        except UnicodeDecodeError:
-            continue
-    return texts
 
 
 def design_sections(text: str) -> set[str]:

@@ -94,3 +94,26 @@ def reference_parse(data: bytes, sizes: dict[int, int], schema_hash: int, max_pa
         counts["frames"] += 1
         frames.append((msg_id, seq, payload, foreign))
     return frames, counts
+
+
+# ---------------------------------------------------------------- a copy of the tree
+
+
+def copy_protocol_tree(dst: Path, generated) -> Path:
+    """dst laid out like the repository: the schema, the robot constants and the given generated files."""
+    import shutil
+
+    for rel in ["protocol/schema.toml", "protocol/robot.toml", *generated]:
+        out = dst / rel
+        out.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(REPO / rel, out)
+    return dst
+
+
+def run_protocol(*args: str):
+    """`pengu protocol ARGS` in this process (click's runner)."""
+    from click.testing import CliRunner
+
+    from pengu.cli.main import cli
+
+    return CliRunner().invoke(cli, ["protocol", *args], catch_exceptions=False)

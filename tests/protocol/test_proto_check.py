@@ -21,6 +21,7 @@ from pengu.constants import JOINTS
 from pengu.protocol import codegen
 from pengu.protocol import robot_codegen as rcg
 from pengu.protocol.schema import REPO_ROOT
+from protocol_testlib import copy_protocol_tree, run_protocol
 
 #: Generated from the schema (whose hash they carry) ...
 SCHEMA_GENERATED = [codegen.CPP_HEADER, codegen.PY_TABLE, codegen.README, codegen.VECTORS, codegen.BAD_VECTORS]
@@ -32,15 +33,10 @@ GENERATED = SCHEMA_GENERATED + ROBOT_GENERATED
 @pytest.fixture
 def tree(tmp_path: Path) -> Path:
     """A copy of the schema, the robot constants and every generated file, laid out like the repository."""
-    for rel in ["protocol/schema.toml", "protocol/robot.toml", *GENERATED]:
-        dst = tmp_path / rel
-        dst.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(REPO_ROOT / rel, dst)
-    return tmp_path
+    return copy_protocol_tree(tmp_path, GENERATED)
 
 
-def run(*args: str):
-    return CliRunner().invoke(cli, ["protocol", *args], catch_exceptions=False)
+run = run_protocol
 
 
 def test_check_passes_on_the_real_tree_via_the_installed_command():

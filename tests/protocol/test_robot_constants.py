@@ -13,7 +13,6 @@ Mutations happen in temporary copies, never in the real tree.
 from __future__ import annotations
 
 import re
-import shutil
 import struct
 from pathlib import Path
 
@@ -26,6 +25,7 @@ from pengu.protocol import codegen
 from pengu.protocol import robot_codegen as rcg
 from pengu.protocol.robot import ROBOT_PATH, RobotConstantsError, load_robot, parse_robot
 from pengu.protocol.schema import REPO_ROOT, load_schema
+from protocol_testlib import copy_protocol_tree, run_protocol
 
 SCHEMA = load_schema()
 ROBOT_TEXT = ROBOT_PATH.read_text(encoding="utf-8")
@@ -39,15 +39,10 @@ def f32(v: float) -> float:
 
 @pytest.fixture
 def tree(tmp_path: Path) -> Path:
-    for rel in ["protocol/schema.toml", "protocol/robot.toml", *SCHEMA_FILES, *ROBOT_FILES]:
-        dst = tmp_path / rel
-        dst.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(REPO_ROOT / rel, dst)
-    return tmp_path
+    return copy_protocol_tree(tmp_path, [*SCHEMA_FILES, *ROBOT_FILES])
 
 
-def run(*args: str):
-    return CliRunner().invoke(cli, ["protocol", *args], catch_exceptions=False)
+run = run_protocol
 
 
 # ---------------------------------------------------------------- the loader
