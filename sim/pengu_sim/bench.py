@@ -61,8 +61,10 @@ def bare_rate(config: str, mu: float, nstep: int) -> dict:
     import mujoco
     import numpy as np
 
+    from pengu_sim import mujoco_timers
     from pengu_sim.model import NEUTRAL_GOALS_RAD, build_model, reset_neutral
 
+    mujoco_timers.disable()     # as the runner does: the baseline steps the same C code
     model = build_model(config, mu)
     data = mujoco.MjData(model)
     reset_neutral(model, data)
@@ -112,7 +114,7 @@ def replay_rate(config: str, mu: float, n: int, seed: int) -> dict:
     from pengu_sim.runner import rollout_batch
     from pengu_sim.schedule import trial_schedule
 
-    model = build_model(config, mu)
+    model = build_model(config, mu)     # (rollout_batch below switches MuJoCo's timers off, as for the runner)
     inputs = {k: np.asarray(v) for k, v in sample_controllers(n, seed).items()}
     recorders: list[_RecordingBatch] = []
 

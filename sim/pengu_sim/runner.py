@@ -40,6 +40,9 @@ extra sensor noise (off by default) are keyed by the row's inputs — so a row
 does not depend on which other rollouts share its batch or chunk (tests/sim
 check this bit for bit).
 
+MuJoCo's profiler timers (``mjData.timer``) are switched off for the process
+(pengu_sim.mujoco_timers): no row reads them and their clock costs ~4 %.
+
 Throughput: ``pengu sim bench`` measures it against bare ``mj_step`` on the
 same motion (docs/sweep.md, "Speed"). Profiled on a whole paper plane (C3,
 mu = 0.3, A_leg 80 deg, its 252 kept rollouts in one call) about 83 % of the
@@ -259,10 +262,12 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
     backend: who steps the physics, "mujoco" (C, default) or "warp[:device]" (MuJoCo
     Warp, pengu_sim.backends; chunk is then the number of worlds per device call).
     """
+    from pengu_sim import mujoco_timers
     from pengu_sim.backends import parse_backend
 
     if not callable(backend):
         parse_backend(backend)
+    mujoco_timers.disable()     # nothing reads mjData.timer; ~4 % of the CPU (pengu_sim.mujoco_timers)
     cfg = get_config(config)
     criteria = criteria or Criteria()
     arrays = [np.atleast_1d(np.asarray(a, dtype=np.float64)) for a in
