@@ -291,30 +291,49 @@ def early_exit_sample(n: int, seed: int, evaluator: str) -> dict:
     return {"rollouts": n, "steps": steps, "fell": fell, "kept_rollouts": int(kept.sum()), "kept_steps": kept_steps}
 
 
-def shared_settle_saving(evaluator: str, batch: int) -> dict:
-    """Physics steps of the paper grid the shared settle does not simulate, exactly.
+def shared_settle_saving(evaluator: str, batch: int, probes: int = 8, seed: int = 1) -> dict:
+    """Physics steps of the paper grid the shared settle does not simulate.
 
     The sweep cuts each plane into runner calls of ``batch`` rows
     (pengu_sim.sweep.engine) and simulates a call's kept rows together; the
-    first ``shared_ticks`` of the settle are simulated once per call instead of
-    once per kept row. Which rows are kept depends on f, phase and the
-    amplitudes only, so one configuration and μ stand for all of them.
+    settle is simulated once per call instead of once per kept row for as long
+    as every row's servo goals are the same (pengu_sim.runner: the part before
+    the firmware starts, then the stand-up until its roll loop is blended in).
+    How long that is, is measured by the runner itself (its ``stats``) on the
+    first kept rows of ``probes`` planes drawn from the whole paper grid (a
+    settle and a moment of the gait each, cheap); the least of them counts for
+    every call. Which rows are kept depends on f, phase and the amplitudes
+    only, so one configuration and μ stand for all of them in the count.
     """
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
     import numpy as np
 
-    from pengu_sim.schedule import trial_schedule
+    from pengu_sim.runner import rollout_batch
     from pengu_sim.sweep import evaluator as ev
     from pengu_sim.sweep import shortcuts
     from pengu_sim.sweep.grid import PAPER, split_batches
 
     crit = ev.make_criteria(evaluator)
     on = shortcuts.active(evaluator, ev.criteria_to_dict(crit), simulate_all=False)
-    sched = trial_schedule()
     if shortcuts.SHARED_SETTLE not in on:
-        return {"saved_steps": 0, "calls": 0, "shared_steps_per_call": 0}
+        return {"saved_steps": 0, "calls": 0, "shared_steps_per_call": 0, "shared_steps_measured": []}
+    units = list(PAPER.units())
+    measured = []
+    for i in np.random.default_rng(seed + 4241).choice(len(units), size=probes, replace=False):
+        u = units[int(i)]
+        inputs = {k: np.asarray(v, float) for k, v in u.inputs(PAPER).items()}
+        skip = _velocity_skip(evaluator, crit, inputs)
+        first = np.flatnonzero(~skip)[:3] if skip is not None else np.arange(3)
+        if first.size < 2:
+            continue
+        st: dict = {}
+        rollout_batch(u.config, u.mu, **{k: v[first] for k, v in inputs.items()}, criteria=crit,
+                      rollout_s=0.02, stats=st)
+        measured.append(int(st["shared_steps"]))
+    per = min(measured) if measured else 0
     c0, mu0 = PAPER.configs[0], PAPER.mu[0]
     saved_rollouts = calls = 0
-    for u in PAPER.units():
+    for u in units:
         if u.config != c0 or u.mu != mu0:
             continue
         inputs = {k: np.asarray(v, float) for k, v in u.inputs(PAPER).items()}
@@ -324,9 +343,9 @@ def shared_settle_saving(evaluator: str, batch: int) -> dict:
             m = int(kept[a:b].sum())
             calls += m > 0
             saved_rollouts += max(m - 1, 0)
-    per = sched.shared_ticks * sched.sub
     groups = len(PAPER.configs) * len(PAPER.mu)
-    return {"saved_steps": saved_rollouts * per * groups, "calls": calls * groups, "shared_steps_per_call": per}
+    return {"saved_steps": saved_rollouts * per * groups, "calls": calls * groups, "shared_steps_per_call": per,
+            "shared_steps_measured": measured}
 
 
 def unit_sample(k: int, seed: int, evaluator: str, grid=None) -> dict:
@@ -500,6 +519,7 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
         "paper_cpu_hours_shortcuts_from_units": round(measured["paper_cpu_hours"], 1) if measured else None,
         "unit_sample": measured,
         "shared_settle_saved_steps": shared["saved_steps"],
+        "shared_settle_steps_per_call": shared["shared_steps_per_call"],
         "shared_settle_saving_frac": round(shared["saved_steps"] / paper_steps_velocity, 4) if paper_steps_velocity else 0.0,
         "paper_wall_hours_on_this_machine_shortcuts": round(paper_steps_short / run_w_total / 3600, 1),
         "paper_wall_hours_on_this_machine": round(paper_steps / run_w_total / 3600, 1),

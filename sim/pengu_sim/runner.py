@@ -20,9 +20,13 @@ every 1 ms physics step), and each rollout gets a seeded initial-pose
 perturbation at the gait start (pengu_sim.perturb).
 
 Exact shortcuts (pengu_sim.sweep.shortcuts; both on by default, both off with
-the sweep's --simulate-all): ``share_settle`` simulates the settle up to the
-firmware's start once per chunk (rollout 0) and forks its state into the
-others (pengu_sim.schedule: ``shared_ticks``; every column identical);
+the sweep's --simulate-all): ``share_settle`` simulates the settle once per
+chunk (rollout 0) for as long as every rollout's servo goals are bit-identical
+— the neutral pose until the firmware starts (pengu_sim.schedule:
+``shared_ticks``), then the firmware's stand-up until its IMU roll loop is
+blended in, when a chunk's rollouts share the amplitudes and hip offset (as a
+sweep's plane does) — and forks its state into the others (every column
+identical);
 ``early_stop`` ends a rollout as soon as its success is decided false — a
 flight longer than ``DECIDED_FLIGHT_S`` (the longest flight rule a report
 uses, so the flight-rule table stays exact) or a heading that has turned
@@ -242,7 +246,7 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
                   controller_factory: Callable | None = None, control_rate_hz: float | None = None,
                   model=None, imu_model: Bno055 | None = None,
                   perturbation: PosePerturbation | None = None, share_settle: bool = True,
-                  early_stop: bool = True, backend="mujoco") -> dict[str, np.ndarray]:
+                  early_stop: bool = True, backend="mujoco", stats: dict | None = None) -> dict[str, np.ndarray]:
     """Run one rollout per entry of the 1-D parameter arrays (degrees, Hz); see module doc.
 
     Returns the docs/DESIGN.md §4 columns (all but ``robust``) plus EXTRA_COLUMNS, row i
@@ -261,6 +265,8 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
       doc); success and robust are the same either way.
     backend: who steps the physics, "mujoco" (C, default) or "warp[:device]" (MuJoCo
     Warp, pengu_sim.backends; chunk is then the number of worlds per device call).
+    stats: a dict to which "simulated_steps" (physics steps actually stepped, a shared
+    settle's once) and "shared_steps" (steps one rollout stepped for a whole chunk) are added.
     """
     from pengu_sim import mujoco_timers
     from pengu_sim.backends import parse_backend
@@ -290,7 +296,7 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
         parts.append(_run_chunk(model, cfg, [a[sl] for a in arrays], torso_amp[sl], torso_phase[sl],
                                 ramp_s, criteria, nthread, noise, seed, sched, record,
                                 factory, imu_model or BNO055, perturbation or POSE_PERTURBATION,
-                                share_settle, early_stop, backend))
+                                share_settle, early_stop, backend, stats))
     out: dict[str, np.ndarray] = {}
     for key in parts[0]:
         if key == "trace":
@@ -320,7 +326,7 @@ def _fork_state(bt, model, src: int, dst: np.ndarray) -> None:
 
 def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria, nthread, noise, seed,
                sched: TickSchedule, record, factory, imu_model, perturbation, share_settle, early_stop,
-               backend="mujoco"):
+               backend="mujoco", stats=None):
     from pengu_sim import perturb
     from pengu_sim.backends import make_batch
     from pengu_sim.model import NEUTRAL_GOALS_RAD
@@ -440,12 +446,30 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
         alive[di] = False
         k_end[di] = j
 
-    # Settle once, fork many: until the firmware starts (tick k_start) every
-    # rollout of the chunk holds the neutral pose on one model, so their
-    # physics is the same bit for bit: rollout 0 simulates it and its state
-    # (and its IMU's history) is copied into the others at k_start. Not with a
-    # perturbation at the reset, which makes every settle different.
+    # Settle once, fork many: every rollout of the chunk starts in the neutral
+    # pose on one model, so their physics is the same bit for bit for as long
+    # as their servo goals are. Rollout 0 alone is simulated: until the
+    # firmware starts (tick k_start) all hold the neutral pose; then every
+    # firmware instance is ticked on its own readings (its own IMU noise), and
+    # rollout 0's physics stands for all while every goal and torque mask is
+    # bit-identical to rollout 0's (the stand-up moves every rollout of a
+    # plane alike until the IMU's roll loop is blended in). At the first tick
+    # that differs, or at the gait start (the pose perturbation), rollout 0's
+    # state is copied into the others before that tick's goals are applied.
+    # Not with a perturbation at the reset, which makes every settle different.
     shared = share_settle and n > 1 and k_start > 0 and not (pert is not None and cr.perturb == "reset")
+    rest = np.arange(1, n)
+    books = (alive, fell, sim_warning, fall_time, k_end, steps)
+
+    def copy_books():
+        """Rollout 0's readings, IMU history and bookkeeping for the others (before any read)."""
+        sd[rest] = sd[0]
+        sensors.fork(0, rest)
+        for a in books:
+            a[rest] = a[0]
+
+    booked = False
+    simulated = shared_steps = 0      # physics steps stepped; of them, for the whole chunk
     decided_at = np.full(n, np.nan)
     psi_un = np.zeros(n); psi_lo = np.zeros(n); psi_hi = np.zeros(n)   # unwrapped heading over the window
     turn_limit = math.pi + 0.01       # a turn through more than half a circle (module doc)
@@ -456,15 +480,13 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
     started = False
     for k in range(sched.n_ticks):
         t = k * dtc
-        if shared and (k == k_start or not alive[0]):
-            rest = np.arange(1, n)
+        if shared and not booked and (k == k_start or not alive[0]):
+            copy_books()
+            booked = True
+        if shared and (k == k_settle or not alive[0]):
             _fork_state(bt, model, 0, rest)
-            sd[rest] = sd[0]
-            sensors.fork(0, rest)
-            for a in (alive, fell, sim_warning, fall_time, k_end, steps):
-                a[rest] = a[0]
             shared = False
-        ids = np.flatnonzero(alive[:1] if shared else alive)
+        ids = np.flatnonzero(alive[:1] if shared and not booked else alive)
         if ids.size == 0:
             break
         if k == k_settle:
@@ -480,6 +502,12 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
             quat, gyro, pos = sensors.read(sd, k, k * sub)
             ctl.tick(float(t), np.ascontiguousarray(quat), np.ascontiguousarray(gyro),
                      np.ascontiguousarray(pos), goal)
+            if shared:
+                same = goal[ids].view(np.uint32) == goal[0].view(np.uint32)
+                mask = np.asarray(ctl.torque_mask)[ids]
+                if not (same.all() and (mask == mask[0]).all()):
+                    _fork_state(bt, model, 0, rest)   # the state before this tick's goals
+                    shared = False
             ctrl[ids] = np.clip(goal[ids], lo, hi)
             if record and j >= 0:
                 goal_tr[ids, j] = goal[ids]
@@ -500,9 +528,16 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
                 ids = ids[~off]
                 if ids.size == 0:
                     break
-        warn_before = np.asarray(bt.warning)[ids, :, 0].sum(axis=1)
-        rec = bt.rollout(sub, record=("sensordata",), ids=ids)["sensordata"]   # (na, sub, ns)
-        warn_after = np.asarray(bt.warning)[ids, :, 0].sum(axis=1)
+        sim_ids = ids[:1] if shared else ids          # rollout 0 stands for all while shared
+        warn_before = np.asarray(bt.warning)[sim_ids, :, 0].sum(axis=1)
+        rec = bt.rollout(sub, record=("sensordata",), ids=sim_ids)["sensordata"]   # (na, sub, ns)
+        warn_after = np.asarray(bt.warning)[sim_ids, :, 0].sum(axis=1)
+        simulated += sub * sim_ids.size
+        shared_steps += sub if shared else 0
+        if sim_ids.size < ids.size:
+            rec = np.broadcast_to(rec, (ids.size,) + rec.shape[1:])
+            warn_before = np.broadcast_to(warn_before, ids.shape)
+            warn_after = np.broadcast_to(warn_after, ids.shape)
         sd[ids] = rec[:, -1]
         sensors.push(rec, k * sub, ids)
         steps[ids] += sub
@@ -546,6 +581,9 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
             if done.any():
                 end_decided(ids[done], j + 1, (k + 1) * dtc)
 
+    if stats is not None:
+        stats["simulated_steps"] = stats.get("simulated_steps", 0) + simulated
+        stats["shared_steps"] = stats.get("shared_steps", 0) + shared_steps
     rows = trace_metrics(planar, roll_tr, k_m0, k_end, f, dtc, n_w)
     clip1 = np.where(np.isnan(clip_end), np.asarray(ctl.vel_clip_count, dtype=np.float64), clip_end)
     clip_ticks = clip1 - (clip0 if clip0 is not None else clip1)

@@ -6,8 +6,9 @@
 
 One control tick is ``sub`` physics steps of ``dt_s``. Before ``k_start`` every
 rollout of a configuration and friction holds the same pose on the same model,
-so its physics is the same bit for bit (the runner simulates it once and forks
-it: ``shared_ticks``). The runner, the bench's open-loop replay and the tests
+so its physics is the same bit for bit (``shared_ticks``; the runner simulates
+it once and forks it, and goes on sharing into the stand-up for as long as the
+firmware's goals stay the same). The runner, the bench's open-loop replay and the tests
 all take their tick numbers from here.
 """
 from __future__ import annotations

@@ -83,12 +83,15 @@ def test_bench_prints_the_ratio_with_the_real_runner():
     kept_steps = b["paper_rollouts"] * (39 / 221) * b["kept_steps_per_rollout"]
     expect = kept_steps / b["runner_steps_per_cpu_s_per_core"] / 3600
     assert abs(b["paper_cpu_hours_velocity_shortcut_only"] - expect) <= 0.06 + 1e-3 * expect
-    # the shared settle: the first 1 s of the settle (1000 steps) once per runner call of kept rows
-    # instead of once per kept row; the paper grid's 5,728,320 rows make 9,360 planes of 612 rows,
-    # each one runner call (--batch 640); 7 of the 13 A_leg values (<= 100 deg) keep rows
+    # the shared settle: once per runner call of kept rows instead of once per kept row, the
+    # first 1 s of the settle (1000 steps) and the stand-up's open-loop probe (the IMU sign
+    # check's 0.4 s, and the tick after it whose roll-loop blend weight is still 0: 410 steps);
+    # the paper grid's 5,728,320 rows make 9,360 planes of 612 rows, each one runner call
+    # (--batch 640); 7 of the 13 A_leg values (<= 100 deg) keep rows
     saved = b["shared_settle_saved_steps"]
     kept_rows = round(b["paper_rollouts"] * 39 / 221)
-    assert saved == (kept_rows - 9360 * 7 // 13) * 1000
+    assert b["shared_settle_steps_per_call"] == 1000 + 400 + 10
+    assert saved == (kept_rows - 9360 * 7 // 13) * 1410
     expect_all = (kept_steps - saved) / b["runner_steps_per_cpu_s_per_core"] / 3600
     assert abs(b["paper_cpu_hours_shortcuts"] - expect_all) <= 0.06 + 1e-3 * expect_all
     # Timings are figures, not pass/fail: what is checked is that each printed ratio is the

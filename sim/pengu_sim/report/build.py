@@ -220,7 +220,7 @@ def _shortcuts_line(manifest: dict, summary: list[dict]) -> str:
                     "rows are exact, and the flight-rule table too; the failure-reason table counts such a row "
                     "under the reasons decided by then")
     if sc.SHARED_SETTLE in on:
-        said.append("the settle before the firmware starts was simulated once per runner call (bit-identical rows)")
+        said.append("the settle was simulated once per runner call while the rows' servo goals were alike (bit-identical rows)")
     return (f"- shortcuts: {', '.join(on)} — " + "; ".join(said)
             + "; `pengu sim sweep --simulate-all` runs every row in full")
 

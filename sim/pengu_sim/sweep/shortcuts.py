@@ -3,10 +3,12 @@
 Three, all on by default for the real runner and all off with
 ``pengu sim sweep --simulate-all`` (recorded in the manifest):
 
-- ``shared_settle`` — the part of the settle before the firmware starts is
-  the same physics for every rollout of a runner call (same model, same
-  neutral pose); it is simulated once per call and forked
-  (pengu_sim.runner). Every column of every row is bit-identical.
+- ``shared_settle`` — the settle is the same physics for every rollout of a
+  runner call for as long as their servo goals are bit-identical (same model,
+  same neutral pose; then the firmware's stand-up, alike for the rows of one
+  plane until its IMU roll loop is blended in); it is simulated once per call
+  and forked at the first tick that differs (pengu_sim.runner). Every column
+  of every row is bit-identical.
 - ``decided_stop`` — a rollout ends as soon as its success is decided false:
   a flight longer than ``pengu_sim.runner.DECIDED_FLIGHT_S`` or a turn of the
   heading through more than half a circle inside the metric window (then the
