@@ -249,14 +249,16 @@ def kept_sample(n: int, seed: int, evaluator: str) -> dict:
     cfg = rng.choice(np.array(PAPER.configs), size=n)
     mus = rng.choice(np.array(PAPER.mu), size=n)
     steps = fell = 0
+    each: list[int] = []
     by_group: dict = {}
     for i in range(n):
         by_group.setdefault((str(cfg[i]), float(mus[i])), []).append(pick[i])
     for (c, mu), idx in sorted(by_group.items()):
         rows = fn(c, mu, **{a: grid[a][idx] for a in axes}, **kw)
-        steps += int(np.asarray(rows["sim_steps"]).sum())
+        each += [int(v) for v in np.asarray(rows["sim_steps"])]
         fell += int(np.asarray(rows["fell"]).sum())
-    return {"rollouts": n, "steps": steps, "fell": fell}
+    steps = sum(each)
+    return {"rollouts": n, "steps": steps, "fell": fell, "steps_each": each}
 
 
 def early_exit_sample(n: int, seed: int, evaluator: str) -> dict:
@@ -279,16 +281,18 @@ def early_exit_sample(n: int, seed: int, evaluator: str) -> dict:
     inputs = sample_controllers(n, seed + 7919)
     skip = _velocity_skip(evaluator, crit, inputs)
     kept = np.ones(n, bool) if skip is None else ~skip
-    steps = fell = kept_steps = 0
+    steps = fell = 0
+    kept_each: list[int] = []
     by_group: dict = {}
     for i in range(n):
         by_group.setdefault((str(cfg[i]), float(mus[i])), []).append(i)
     for (c, mu), idx in sorted(by_group.items()):
         rows = fn(c, mu, **{k: np.asarray(v)[idx] for k, v in inputs.items()}, **kw)
         steps += int(np.asarray(rows["sim_steps"]).sum())
-        kept_steps += int(np.asarray(rows["sim_steps"])[kept[idx]].sum())
+        kept_each += [int(v) for v in np.asarray(rows["sim_steps"])[kept[idx]]]
         fell += int(np.asarray(rows["fell"]).sum())
-    return {"rollouts": n, "steps": steps, "fell": fell, "kept_rollouts": int(kept.sum()), "kept_steps": kept_steps}
+    return {"rollouts": n, "steps": steps, "fell": fell, "kept_rollouts": int(kept.sum()),
+            "kept_steps": sum(kept_each), "kept_steps_each": kept_each}
 
 
 def shared_settle_saving(evaluator: str, batch: int, probes: int = 8, seed: int = 1) -> dict:
@@ -348,16 +352,31 @@ def shared_settle_saving(evaluator: str, batch: int, probes: int = 8, seed: int 
             "shared_steps_measured": measured}
 
 
-def unit_sample(k: int, seed: int, evaluator: str, grid=None) -> dict:
-    """The paper grid's CPU-hours with the shortcuts, measured on whole work units
-    run exactly as the sweep runs them (pengu_sim.sweep.engine.run_task, its batch
-    and shortcuts): k units drawn per A_leg value (the velocity shortcut keeps a
-    share of a plane that depends on A_leg only), at random configurations, μ, A_hip
-    and offsets; CPU-hours = Σ over A_leg of the mean CPU-seconds of its units ×
-    the paper grid's units of that A_leg. Unlike the step-count estimate this
-    includes the runner's per-call and per-tick Python work at the real call sizes.
-    grid: another grid instead of the paper grid (tests).
-    """
+def _units_by_leg(grid) -> dict:
+    by_leg: dict = {}
+    for u in grid.units():
+        by_leg.setdefault(u.leg_amp_deg, []).append(u)
+    return dict(sorted(by_leg.items()))
+
+
+def pick_units(k: int, seed: int, grid=None) -> list:
+    """k units drawn per A_leg value (stratified: the velocity shortcut keeps a share of a
+    plane that depends on A_leg only), at random configurations, μ, A_hip and offsets."""
+    import numpy as np
+
+    from pengu_sim.sweep.grid import PAPER
+
+    rng = np.random.default_rng(seed + 31337)
+    picked = []
+    for units in _units_by_leg(grid or PAPER).values():
+        picked += [units[int(i)] for i in rng.choice(len(units), size=min(k, len(units)), replace=False)]
+    return picked
+
+
+def run_units(indices: list[int], evaluator: str, grid=None) -> list[dict]:
+    """Whole work units (by index) run exactly as the sweep runs them
+    (pengu_sim.sweep.engine.run_task, its batch and shortcuts), one after the
+    other on this process: each one's CPU-seconds, simulated rollouts and steps."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     import numpy as np
 
@@ -367,34 +386,69 @@ def unit_sample(k: int, seed: int, evaluator: str, grid=None) -> dict:
     from pengu_sim.sweep.grid import PAPER, split_batches
 
     grid = grid or PAPER
+    units = list(grid.units())
     crit = ev.criteria_to_dict(ev.make_criteria(evaluator))
     on = tuple(shortcuts.active(evaluator, crit, simulate_all=False))
-    rng = np.random.default_rng(seed + 31337)
-    by_leg: dict = {}
-    for u in grid.units():
-        by_leg.setdefault(u.leg_amp_deg, []).append(u)
-    total_s = cpu_s = 0.0
-    per_leg, rollouts, steps = {}, 0, 0
-    for leg, units in sorted(by_leg.items()):
-        times = []
-        for i in rng.choice(len(units), size=min(k, len(units)), replace=False):
-            u = units[int(i)]
-            inputs = u.inputs(grid)
-            if evaluator == ev.REAL:
-                engine._model(u.config, u.mu)     # built once per process and (config, μ) in a sweep
-            c0 = time.process_time()
-            for a, b in split_batches(grid.plane_size, engine.DEFAULT_BATCH):
-                cols, _, _ = engine.run_task(evaluator, crit, u.config, u.mu,
-                                             {name: v[a:b] for name, v in inputs.items()}, on)
-                rollouts += int(np.asarray(cols["simulated"]).sum()) if "simulated" in cols else b - a
-                steps += int(np.asarray(cols["sim_steps"]).sum())
-            times.append(time.process_time() - c0)
-        per_leg[float(leg)] = round(float(np.mean(times)), 3)
-        cpu_s += float(np.sum(times))
-        total_s += float(np.mean(times)) * len(units)
-    return {"units": sum(min(k, len(v)) for v in by_leg.values()), "simulated_rollouts": rollouts,
+    out = []
+    for i in indices:
+        u = units[i]
+        inputs = u.inputs(grid)
+        if evaluator == ev.REAL:
+            engine._model(u.config, u.mu)     # built once per process and (config, μ) in a sweep
+        rollouts = steps = 0
+        c0 = time.process_time()
+        for a, b in split_batches(grid.plane_size, engine.DEFAULT_BATCH):
+            cols, _, _ = engine.run_task(evaluator, crit, u.config, u.mu,
+                                         {name: v[a:b] for name, v in inputs.items()}, on)
+            rollouts += int(np.asarray(cols["simulated"]).sum()) if "simulated" in cols else b - a
+            steps += int(np.asarray(cols["sim_steps"]).sum())
+        out.append({"index": i, "leg_amp_deg": float(u.leg_amp_deg), "cpu_s": time.process_time() - c0,
+                    "simulated_rollouts": rollouts, "trajectory_steps": steps})
+    return out
+
+
+def unit_sample(k: int, seed: int, evaluator: str, grid=None, workers: int = 1) -> dict:
+    """The paper grid's CPU-hours with the shortcuts, measured on whole work units
+    run as the sweep runs them (`run_units`): k units per A_leg (`pick_units`),
+    spread over ``workers`` processes running at once (as a sweep keeps every
+    core busy); CPU-hours = Σ over A_leg of the mean CPU-seconds of its sampled
+    units × the grid's units of that A_leg, with the stratified estimate's
+    standard error (None with one unit per A_leg). Unlike the step-count
+    estimate this includes the runner's per-call and per-tick Python work at
+    the real call sizes. grid: another grid instead of the paper grid (tests).
+    """
+    import numpy as np
+
+    from pengu_sim.sweep.grid import PAPER
+
+    grid = grid or PAPER
+    index = {u.index: i for i, u in enumerate(grid.units())}
+    picked = [index[u.index] for u in pick_units(k, seed, grid)]
+    w = max(1, min(workers, len(picked)))
+    shares = [picked[i::w] for i in range(w)]
+    if w == 1:
+        done = run_units(picked, evaluator, grid if grid is not PAPER else None)
+    else:
+        parts = _parallel(run_units, [(sh, evaluator, grid if grid is not PAPER else None) for sh in shares])
+        done = [r for part in parts for r in part]
+    counts = {leg: len(units) for leg, units in _units_by_leg(grid).items()}
+    per_leg, total_s, var = {}, 0.0, 0.0
+    for leg, n_units in counts.items():
+        t = np.array([r["cpu_s"] for r in done if r["leg_amp_deg"] == float(leg)])
+        if t.size == 0:
+            continue
+        per_leg[float(leg)] = round(float(t.mean()), 3)
+        total_s += float(t.mean()) * n_units
+        # finite-population stratified variance of the stratum total
+        var += (n_units ** 2 * t.var(ddof=1) / t.size * (1 - t.size / n_units)) if t.size > 1 else np.nan
+    cpu_s = sum(r["cpu_s"] for r in done)
+    steps = sum(r["trajectory_steps"] for r in done)
+    se_h = float(np.sqrt(var)) / 3600 if np.isfinite(var) else None
+    return {"units": len(done), "workers": w, "simulated_rollouts": sum(r["simulated_rollouts"] for r in done),
             "trajectory_steps": steps, "trajectory_steps_per_cpu_s": round(steps / max(cpu_s, 1e-9), 1),
-            "cpu_s": round(cpu_s, 1), "paper_cpu_hours": total_s / 3600, "cpu_s_per_unit_by_leg_amp": per_leg}
+            "cpu_s": round(cpu_s, 1), "paper_cpu_hours": total_s / 3600,
+            "paper_cpu_hours_se": se_h, "cpu_s_per_unit_by_leg_amp": per_leg,
+            "cpu_s_per_unit": {int(r["index"]): round(r["cpu_s"], 3) for r in done}}
 
 
 def _parallel(fn, args_list: list[tuple]) -> list[dict]:
@@ -411,7 +465,9 @@ def _best(results: list[dict]) -> dict:
 
 
 def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, evaluator: str,
-              seed: int = 1, repeat: int = 3, exit_sample: int = 48, kept: int = 96, units: int = 1) -> dict:
+              seed: int = 1, repeat: int = 3, exit_sample: int = 48, kept: int = 384, units: int = 2) -> dict:
+    import numpy as np
+
     from pengu_sim.sweep import evaluator as ev
     from pengu_sim.sweep.engine import DEFAULT_BATCH, n_workers
     from pengu_sim.sweep.grid import PAPER
@@ -439,12 +495,21 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
     for k in counts:
         if k == 1:
             continue
-        bareW = _parallel(bare_rate, [(config, mu, bare_steps)] * k)
-        runW = _parallel(runner_rate, [(config, mu, n, seed, evaluator)] * k)
+        # as many tries as on one core, the best of each counts (the same rule on both sides
+        # of the ratio: a best-of-3 against a single try would understate the scaling)
+        bare_tries, run_tries = [], []
+        for _ in range(max(1, repeat)):
+            bare_tries.append(_parallel(bare_rate, [(config, mu, bare_steps)] * k))
+            run_tries.append(_parallel(runner_rate, [(config, mu, n, seed, evaluator)] * k))
+        bareW = max(bare_tries, key=lambda rs: sum(r["steps_per_s"] for r in rs))
+        runW = max(run_tries, key=lambda rs: sum(r["steps_per_s"] for r in rs))
         curve.append({"cores": k, "bare_steps_per_s": sum(r["steps_per_s"] for r in bareW),
                       "runner_steps_per_s": sum(r["steps_per_s"] for r in runW),
                       "bare_steps_per_cpu_s": sum(r["steps_per_cpu_s"] for r in bareW),
-                      "runner_steps_per_cpu_s": sum(r["steps_per_cpu_s"] for r in runW)})
+                      "runner_steps_per_cpu_s": sum(r["steps_per_cpu_s"] for r in runW),
+                      "bare_steps_per_s_all_tries": [round(sum(r["steps_per_s"] for r in rs), 1) for rs in bare_tries],
+                      "runner_steps_per_s_all_tries": [round(sum(r["steps_per_s"] for r in rs), 1)
+                                                       for rs in run_tries]})
     for c in curve:
         c["bare_speedup"] = round(c["bare_steps_per_s"] / bare1["steps_per_s"], 3)
         c["runner_speedup"] = round(c["runner_steps_per_s"] / run1["steps_per_s"], 3)
@@ -469,16 +534,21 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
     # with the shortcut: the exact kept fraction × the steps of a kept rollout
     # (from the sample's kept rows; all rows when the sample kept none)
     skip_frac = analytic_skip_frac(evaluator)
-    kept_n, kept_steps = ex.get("kept_rollouts", 0), ex.get("kept_steps", 0)
+    each = list(ex.get("kept_steps_each", []))
     kept_fell = None
-    if kept > 0 and skip_frac > 0:  # more rollouts from the kept part alone
-        ks = _parallel(kept_sample, [(kept, seed, evaluator)])[0]
-        kept_n, kept_steps, kept_fell = kept_n + ks["rollouts"], kept_steps + ks["steps"], ks["fell"]
+    if kept > 0 and skip_frac > 0:  # more rollouts from the kept part alone, on every core
+        shares = [kept // w + (i < kept % w) for i in range(w)]
+        parts = _parallel(kept_sample, [(m, seed + 7 * i, evaluator) for i, m in enumerate(shares) if m > 0])
+        each += [v for p in parts for v in p["steps_each"]]
+        kept_fell = sum(p["fell"] for p in parts)
+    kept_n, kept_steps = len(each), sum(each)
     kept_mean = kept_steps / kept_n if kept_n else steps / rollouts
+    # the standard error of that mean (the rollouts are drawn independently)
+    kept_se = float(np.std(each, ddof=1) / np.sqrt(kept_n)) if kept_n > 1 else float("nan")
     paper_steps_velocity = PAPER.n_rollouts * (1.0 - skip_frac) * kept_mean
     shared = shared_settle_saving(evaluator, DEFAULT_BATCH)
     paper_steps_short = paper_steps_velocity - shared["saved_steps"]
-    measured = _parallel(unit_sample, [(units, seed, evaluator)])[0] if units > 0 else None
+    measured = unit_sample(units, seed, evaluator, workers=w) if units > 0 else None
     return {
         "config": config, "mu": mu, "evaluator": evaluator, "cores": w,
         "full_steps_per_rollout": full,
@@ -514,9 +584,15 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
         "kept_steps_per_rollout": round(kept_mean, 1),
         "paper_cpu_hours_full": round(paper_steps / per_cpu / 3600, 1),
         "paper_cpu_hours_shortcuts": round(paper_steps_short / per_cpu / 3600, 1),
+        "paper_cpu_hours_shortcuts_se": (round(PAPER.n_rollouts * (1.0 - skip_frac) * kept_se / per_cpu / 3600, 1)
+                                         if kept_n > 1 else None),
+        "kept_steps_per_rollout_se": round(kept_se, 1) if kept_n > 1 else None,
         "paper_cpu_hours_velocity_shortcut_only": round(paper_steps_velocity / per_cpu / 3600, 1),
         # whole units run as the sweep runs them (unit_sample)
         "paper_cpu_hours_shortcuts_from_units": round(measured["paper_cpu_hours"], 1) if measured else None,
+        "paper_cpu_hours_shortcuts_from_units_se": (round(measured["paper_cpu_hours_se"], 1)
+                                                    if measured and measured["paper_cpu_hours_se"] is not None
+                                                    else None),
         "unit_sample": measured,
         "shared_settle_saved_steps": shared["saved_steps"],
         "shared_settle_steps_per_call": shared["shared_steps_per_call"],
@@ -550,15 +626,17 @@ CONFIG_CHOICES = ["C1", "C2", "C3", "C4", "C5", "C6"]
 @click.option("--exit-sample", type=click.IntRange(0, 100_000), default=48, show_default=True,
               help="Rollouts drawn from the whole paper grid (all configs and μ) for the early-exit saving; "
                    "0 = use the rate sample.")
-@click.option("--kept-sample", type=click.IntRange(0, 100_000), default=96, show_default=True,
+@click.option("--kept-sample", type=click.IntRange(0, 100_000), default=384, show_default=True,
               help="Rollouts drawn from the part of the paper grid the velocity shortcut keeps (all configs "
-                   "and μ), with the early-exit sample's kept rows, for the CPU-hours with the shortcut; "
-                   "0 = those rows alone.")
-@click.option("--unit-sample", type=click.IntRange(0, 720), default=1, show_default=True,
-              help="Whole paper-grid units per A_leg value run as the sweep runs them (shortcuts on) for the "
-                   "measured CPU-hours with the shortcuts; 0 = skip.")
+                   "and μ; run on every core), with the early-exit sample's kept rows, for the CPU-hours "
+                   "with the shortcuts and their standard error; 0 = those rows alone.")
+@click.option("--unit-sample", type=click.IntRange(0, 720), default=2, show_default=True,
+              help="Whole paper-grid units per A_leg value run as the sweep runs them (shortcuts on, every "
+                   "core busy) for the measured CPU-hours with the shortcuts (a standard error from 2 up); "
+                   "0 = skip.")
 @click.option("--repeat", type=click.IntRange(1, 100), default=3, show_default=True,
-              help="1-core measurements, alternating bare and runner; the best of each counts.")
+              help="Tries of each rate on 1 core (alternating bare and runner) and on all cores; the best "
+                   "of each counts.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
 @click.option("--evaluator", hidden=True, default=None)
 def bench(config, mu, n, bare_steps, workers, seed, exit_sample, kept_sample, unit_sample, repeat, as_json, evaluator):
@@ -605,8 +683,10 @@ def bench(config, mu, n, bare_steps, workers, seed, exit_sample, kept_sample, un
             f"≈ {r['paper_wall_hours_on_this_machine']:,.0f} h on this machine")
     c.print(f"with the sweep's shortcut ({100 * r['analytic_skip_frac']:.1f} % of the paper grid fails the velocity "
             f"criterion from its parameters alone, exact; the shared settle removes "
-            f"{100 * r['shared_settle_saving_frac']:.1f} % of the rest, exact): "
-            f"≈ {r['paper_cpu_hours_shortcuts']:,.1f} CPU-hours "
+            f"{100 * r['shared_settle_saving_frac']:.1f} % of the rest, its steps per call measured): "
+            f"≈ {r['paper_cpu_hours_shortcuts']:,.1f} CPU-hours"
+            + (f" (standard error {r['paper_cpu_hours_shortcuts_se']:.1f}) " if r["paper_cpu_hours_shortcuts_se"]
+               is not None else " ") +
             f"({r['paper_cpu_hours_full']:,.1f} with --simulate-all), "
             f"≈ {r['paper_wall_hours_on_this_machine_shortcuts']:,.1f} h on this machine; kept rollouts "
             f"{r['kept_steps_per_rollout']:,.0f} steps each ({r['sample_kept_rollouts']} kept in the sample)")
@@ -614,7 +694,9 @@ def bench(config, mu, n, bare_steps, workers, seed, exit_sample, kept_sample, un
         u = r["unit_sample"]
         c.print(f"measured on {u['units']} whole paper-grid units run as the sweep runs them "
                 f"({u['simulated_rollouts']} rollouts simulated, {u['cpu_s']:.0f} CPU-s): "
-                f"≈ {r['paper_cpu_hours_shortcuts_from_units']:,.1f} CPU-hours with the shortcuts")
+                f"≈ {r['paper_cpu_hours_shortcuts_from_units']:,.1f} CPU-hours with the shortcuts"
+                + (f" (standard error {r['paper_cpu_hours_shortcuts_from_units_se']:.1f})"
+                   if r["paper_cpu_hours_shortcuts_from_units_se"] is not None else ""))
     click.echo(f"ratio runner/bare per core: {r['runner_over_bare']:.3f} (bare standing still)")
     if r["runner_over_bare_same_motion"]:
         click.echo(f"ratio runner/bare per core, same motion: {r['runner_over_bare_same_motion']:.3f} "

@@ -123,3 +123,9 @@ def test_bench_unit_sample_runs_whole_units_as_the_sweep_does():
     assert set(by) == {70.0, 130.0} and by[70.0] > 0 and by[130.0] >= 0
     # 2 units of each A_leg in the grid (C1, C6), one sampled each: cost = 2 x the sampled unit's
     assert abs(r["paper_cpu_hours"] - 2 * (by[70.0] + by[130.0]) / 3600) < 1e-3 / 3600 * 4
+    assert r["paper_cpu_hours_se"] is None            # one unit per A_leg: no spread to go by
+    # every unit sampled, on two processes: the cost is their sum and its standard error 0
+    a = unit_sample(2, 0, ev.REAL, grid=g, workers=2)
+    assert a["units"] == 4 and a["workers"] == 2 and a["simulated_rollouts"] == 4
+    assert abs(a["paper_cpu_hours"] - sum(a["cpu_s_per_unit"].values()) / 3600) <= 4 * 5e-4 / 3600  # rounding
+    assert a["paper_cpu_hours_se"] == 0.0
