@@ -352,23 +352,24 @@ def shared_settle_saving(evaluator: str, batch: int, probes: int = 8, seed: int 
             "shared_steps_measured": measured}
 
 
-def _units_by_leg(grid) -> dict:
-    by_leg: dict = {}
+def _strata(grid) -> dict:
+    """The paper grid's units by (A_leg, μ): the velocity shortcut keeps a share of a plane
+    that depends on A_leg only, and how long the kept rollouts stand depends most on μ."""
+    by: dict = {}
     for u in grid.units():
-        by_leg.setdefault(u.leg_amp_deg, []).append(u)
-    return dict(sorted(by_leg.items()))
+        by.setdefault((float(u.leg_amp_deg), float(u.mu)), []).append(u)
+    return dict(sorted(by.items()))
 
 
 def pick_units(k: int, seed: int, grid=None) -> list:
-    """k units drawn per A_leg value (stratified: the velocity shortcut keeps a share of a
-    plane that depends on A_leg only), at random configurations, μ, A_hip and offsets."""
+    """k units drawn per stratum (A_leg, μ), at random configurations, A_hip and offsets."""
     import numpy as np
 
     from pengu_sim.sweep.grid import PAPER
 
     rng = np.random.default_rng(seed + 31337)
     picked = []
-    for units in _units_by_leg(grid or PAPER).values():
+    for units in _strata(grid or PAPER).values():
         picked += [units[int(i)] for i in rng.choice(len(units), size=min(k, len(units)), replace=False)]
     return picked
 
@@ -402,20 +403,21 @@ def run_units(indices: list[int], evaluator: str, grid=None) -> list[dict]:
                                          {name: v[a:b] for name, v in inputs.items()}, on)
             rollouts += int(np.asarray(cols["simulated"]).sum()) if "simulated" in cols else b - a
             steps += int(np.asarray(cols["sim_steps"]).sum())
-        out.append({"index": i, "leg_amp_deg": float(u.leg_amp_deg), "cpu_s": time.process_time() - c0,
+        out.append({"index": i, "stratum": (float(u.leg_amp_deg), float(u.mu)), "cpu_s": time.process_time() - c0,
                     "simulated_rollouts": rollouts, "trajectory_steps": steps})
     return out
 
 
 def unit_sample(k: int, seed: int, evaluator: str, grid=None, workers: int = 1) -> dict:
     """The paper grid's CPU-hours with the shortcuts, measured on whole work units
-    run as the sweep runs them (`run_units`): k units per A_leg (`pick_units`),
-    spread over ``workers`` processes running at once (as a sweep keeps every
-    core busy); CPU-hours = Σ over A_leg of the mean CPU-seconds of its sampled
-    units × the grid's units of that A_leg, with the stratified estimate's
-    standard error (None with one unit per A_leg). Unlike the step-count
-    estimate this includes the runner's per-call and per-tick Python work at
-    the real call sizes. grid: another grid instead of the paper grid (tests).
+    run as the sweep runs them (`run_units`): k units per stratum (A_leg, μ)
+    (`pick_units`), spread over ``workers`` processes running at once (as a
+    sweep keeps every core busy); CPU-hours = Σ over strata of the mean
+    CPU-seconds of its sampled units × the grid's units in it, with the
+    stratified estimate's standard error (None with one unit per stratum).
+    Unlike the step-count estimate this includes the runner's per-call and
+    per-tick Python work at the real call sizes. grid: another grid instead of
+    the paper grid (tests).
     """
     import numpy as np
 
@@ -431,13 +433,14 @@ def unit_sample(k: int, seed: int, evaluator: str, grid=None, workers: int = 1) 
     else:
         parts = _parallel(run_units, [(sh, evaluator, grid if grid is not PAPER else None) for sh in shares])
         done = [r for part in parts for r in part]
-    counts = {leg: len(units) for leg, units in _units_by_leg(grid).items()}
-    per_leg, total_s, var = {}, 0.0, 0.0
-    for leg, n_units in counts.items():
-        t = np.array([r["cpu_s"] for r in done if r["leg_amp_deg"] == float(leg)])
+    counts = {key: len(units) for key, units in _strata(grid).items()}
+    per_leg: dict = {}
+    total_s, var = 0.0, 0.0
+    for key, n_units in counts.items():
+        t = np.array([r["cpu_s"] for r in done if tuple(r["stratum"]) == key])
         if t.size == 0:
             continue
-        per_leg[float(leg)] = round(float(t.mean()), 3)
+        per_leg.setdefault(key[0], []).append(float(t.mean()))
         total_s += float(t.mean()) * n_units
         # finite-population stratified variance of the stratum total
         var += (n_units ** 2 * t.var(ddof=1) / t.size * (1 - t.size / n_units)) if t.size > 1 else np.nan
@@ -447,7 +450,8 @@ def unit_sample(k: int, seed: int, evaluator: str, grid=None, workers: int = 1) 
     return {"units": len(done), "workers": w, "simulated_rollouts": sum(r["simulated_rollouts"] for r in done),
             "trajectory_steps": steps, "trajectory_steps_per_cpu_s": round(steps / max(cpu_s, 1e-9), 1),
             "cpu_s": round(cpu_s, 1), "paper_cpu_hours": total_s / 3600,
-            "paper_cpu_hours_se": se_h, "cpu_s_per_unit_by_leg_amp": per_leg,
+            "paper_cpu_hours_se": se_h,
+            "cpu_s_per_unit_by_leg_amp": {leg: round(float(np.mean(v)), 3) for leg, v in per_leg.items()},
             "cpu_s_per_unit": {int(r["index"]): round(r["cpu_s"], 3) for r in done}}
 
 
@@ -630,8 +634,8 @@ CONFIG_CHOICES = ["C1", "C2", "C3", "C4", "C5", "C6"]
               help="Rollouts drawn from the part of the paper grid the velocity shortcut keeps (all configs "
                    "and μ; run on every core), with the early-exit sample's kept rows, for the CPU-hours "
                    "with the shortcuts and their standard error; 0 = those rows alone.")
-@click.option("--unit-sample", type=click.IntRange(0, 720), default=2, show_default=True,
-              help="Whole paper-grid units per A_leg value run as the sweep runs them (shortcuts on, every "
+@click.option("--unit-sample", type=click.IntRange(0, 180), default=2, show_default=True,
+              help="Whole paper-grid units per (A_leg, μ) run as the sweep runs them (shortcuts on, every "
                    "core busy) for the measured CPU-hours with the shortcuts (a standard error from 2 up); "
                    "0 = skip.")
 @click.option("--repeat", type=click.IntRange(1, 100), default=3, show_default=True,
