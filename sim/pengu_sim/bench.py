@@ -469,7 +469,7 @@ def _best(results: list[dict]) -> dict:
 
 
 def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, evaluator: str,
-              seed: int = 1, repeat: int = 3, exit_sample: int = 48, kept: int = 384, units: int = 2) -> dict:
+              seed: int = 1, repeat: int = 5, exit_sample: int = 48, kept: int = 384, units: int = 2) -> dict:
     import numpy as np
 
     from pengu_sim.sweep import evaluator as ev
@@ -478,42 +478,41 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
 
     w = n_workers(workers)
     full = _full_steps()
-    # one core (in a fresh process, like a sweep worker); bare and runner
-    # alternate `repeat` times and the best of each counts (a shared machine
-    # only ever makes a run slower)
-    b1, r1, p1 = [], [], []
+    # One core (a fresh process, like a sweep worker), then 2, 4, … and all
+    # cores at once, every process running the same sample (identical work, so
+    # the speed-up is the machine's and the runner's alone). The measurements
+    # are interleaved, one round after the other, `repeat` rounds, and the best
+    # of each counts: a shared machine only ever makes a run slower, and its
+    # slow spells then fall on every kind of measurement alike.
     real = evaluator == ev.REAL
+    counts = [k for k in sorted({k for k in (2, 4, 8, 16, 32, 64, 128) if k < w} | {w}) if k > 1] if w > 1 else []
+    b1, r1, p1 = [], [], []
+    tries: dict = {k: ([], []) for k in counts}
     for _ in range(max(1, repeat)):
         b1.append(_parallel(bare_rate, [(config, mu, bare_steps)])[0])
         r1.append(_parallel(runner_rate, [(config, mu, n, seed, evaluator)])[0])
         if real:  # the replay needs the real runner's goals
             p1.append(_parallel(replay_rate, [(config, mu, n, seed)])[0])
+        for k in counts:
+            tries[k][0].append(_parallel(bare_rate, [(config, mu, bare_steps)] * k))
+            tries[k][1].append(_parallel(runner_rate, [(config, mu, n, seed, evaluator)] * k))
     bare1, run1 = _best(b1), _best(r1)
     replay1 = _best(p1) if p1 else None
-    # 2, 4, … and all cores at once, every process running the same sample
-    # (identical work, so the speed-up is the machine's and the runner's alone)
-    counts = sorted({k for k in (2, 4, 8, 16, 32, 64, 128) if k < w} | {w}) if w > 1 else [1]
     curve = [{"cores": 1, "bare_steps_per_s": bare1["steps_per_s"], "runner_steps_per_s": run1["steps_per_s"],
               "bare_steps_per_cpu_s": bare1["steps_per_cpu_s"], "runner_steps_per_cpu_s": run1["steps_per_cpu_s"]}]
     runW, bareW = [run1], [bare1]
+
+    def total(rs: list[dict]) -> float:
+        return sum(r["steps_per_s"] for r in rs)
+
     for k in counts:
-        if k == 1:
-            continue
-        # as many tries as on one core, the best of each counts (the same rule on both sides
-        # of the ratio: a best-of-3 against a single try would understate the scaling)
-        bare_tries, run_tries = [], []
-        for _ in range(max(1, repeat)):
-            bare_tries.append(_parallel(bare_rate, [(config, mu, bare_steps)] * k))
-            run_tries.append(_parallel(runner_rate, [(config, mu, n, seed, evaluator)] * k))
-        bareW = max(bare_tries, key=lambda rs: sum(r["steps_per_s"] for r in rs))
-        runW = max(run_tries, key=lambda rs: sum(r["steps_per_s"] for r in rs))
-        curve.append({"cores": k, "bare_steps_per_s": sum(r["steps_per_s"] for r in bareW),
-                      "runner_steps_per_s": sum(r["steps_per_s"] for r in runW),
+        bare_tries, run_tries = tries[k]
+        bareW, runW = max(bare_tries, key=total), max(run_tries, key=total)
+        curve.append({"cores": k, "bare_steps_per_s": total(bareW), "runner_steps_per_s": total(runW),
                       "bare_steps_per_cpu_s": sum(r["steps_per_cpu_s"] for r in bareW),
                       "runner_steps_per_cpu_s": sum(r["steps_per_cpu_s"] for r in runW),
-                      "bare_steps_per_s_all_tries": [round(sum(r["steps_per_s"] for r in rs), 1) for rs in bare_tries],
-                      "runner_steps_per_s_all_tries": [round(sum(r["steps_per_s"] for r in rs), 1)
-                                                       for rs in run_tries]})
+                      "bare_steps_per_s_all_tries": [round(total(rs), 1) for rs in bare_tries],
+                      "runner_steps_per_s_all_tries": [round(total(rs), 1) for rs in run_tries]})
     for c in curve:
         c["bare_speedup"] = round(c["bare_steps_per_s"] / bare1["steps_per_s"], 3)
         c["runner_speedup"] = round(c["runner_steps_per_s"] / run1["steps_per_s"], 3)
@@ -607,6 +606,7 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
         "repeat": repeat,
         "bare_steps_per_s_per_core_all_repeats": [round(r["steps_per_s"], 1) for r in b1],
         "runner_steps_per_s_per_core_all_repeats": [round(r["steps_per_s"], 1) for r in r1],
+        "bare_same_motion_steps_per_s_per_core_all_repeats": [round(r["steps_per_s"], 1) for r in p1],
         "load_average_1min": round(os.getloadavg()[0], 2) if hasattr(os, "getloadavg") else None,
     }
 
@@ -621,7 +621,7 @@ CONFIG_CHOICES = ["C1", "C2", "C3", "C4", "C5", "C6"]
 @click.option("--n", "n", type=click.IntRange(1, 100_000), default=128, show_default=True,
               help="Rollouts per runner measurement (a sample of the paper grid; also the batch size, "
                    "128 as in a sweep's tasks).")
-@click.option("--bare-steps", type=click.IntRange(1, 100_000_000), default=20000, show_default=True,
+@click.option("--bare-steps", type=click.IntRange(1, 100_000_000), default=60000, show_default=True,
               help="Steps of the bare measurement.")
 @click.option("--workers", type=click.IntRange(0, 4096), default=0, show_default=True,
               help="Cores for the scaling run (0 = all).")
@@ -638,9 +638,9 @@ CONFIG_CHOICES = ["C1", "C2", "C3", "C4", "C5", "C6"]
               help="Whole paper-grid units per (A_leg, μ) run as the sweep runs them (shortcuts on, every "
                    "core busy) for the measured CPU-hours with the shortcuts (a standard error from 2 up); "
                    "0 = skip.")
-@click.option("--repeat", type=click.IntRange(1, 100), default=3, show_default=True,
-              help="Tries of each rate on 1 core (alternating bare and runner) and on all cores; the best "
-                   "of each counts.")
+@click.option("--repeat", type=click.IntRange(1, 100), default=5, show_default=True,
+              help="Rounds of the rate measurements (bare, runner, same-motion replay on 1 core, then bare "
+                   "and runner on all cores, interleaved); the best of each counts.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
 @click.option("--evaluator", hidden=True, default=None)
 def bench(config, mu, n, bare_steps, workers, seed, exit_sample, kept_sample, unit_sample, repeat, as_json, evaluator):
