@@ -14,6 +14,14 @@ In one run, on the same model (one configuration and μ):
   the paper grid, counted in *simulated* steps (its ``sim_steps`` column, so
   early exit of fallen rollouts is counted as the steps actually taken);
 - both on 1 process and on W processes at once (scaling 1 → W cores);
+- every rate measured in ``--repeat`` rounds, interleaved (1-core bare,
+  runner, replay, then the W-core ones, round after round), each timed in
+  pieces (runner calls of ``PIECE`` = 32 rollouts, the replay of the same
+  32, bare runs of a tenth of ``--bare-steps``): piece by piece the fastest
+  round counts (`_best`). This machine's speed jumps between levels ±20 %
+  apart every second or two, independently on each core; a best taken piece
+  by piece over interleaved rounds gives every kind of measurement the same
+  chance of its fast spells;
 - every rate both per wall-clock second and per CPU-second of the process
   (``time.process_time``): on a shared machine the wall rates and their
   scaling include the other users' load, the CPU-second rates do not (they
@@ -55,6 +63,25 @@ def _full_steps() -> int:
     return trial_schedule().full_steps
 
 
+#: each rate is timed in pieces (the runner: calls of PIECE rollouts; bare: BARE_PIECES runs):
+#: this machine's speed changes from one second to the next, and the pieces let the best
+#: of several tries be taken piece by piece (`_best`)
+PIECE = 32
+BARE_PIECES = 10
+
+
+def _split(n: int, k: int) -> list[int]:
+    return [m for m in (n // k + (i < n % k) for i in range(k)) if m > 0]
+
+
+def _totals(pieces: list[tuple]) -> dict:
+    """A measurement from its timed pieces (steps, wall s, CPU s)."""
+    steps = sum(p[0] for p in pieces)
+    wall, cpu = sum(p[1] for p in pieces), sum(p[2] for p in pieces)
+    return {"steps": steps, "seconds": wall, "steps_per_s": steps / max(wall, 1e-9),
+            "steps_per_cpu_s": steps / max(cpu, 1e-9), "pieces": pieces}
+
+
 def bare_rate(config: str, mu: float, nstep: int) -> dict:
     """Bare C stepping of the sweep's model: steps/s on this process (one core)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -72,10 +99,12 @@ def bare_rate(config: str, mu: float, nstep: int) -> dict:
     goals[: len(NEUTRAL_GOALS_RAD)] = NEUTRAL_GOALS_RAD[: model.nu]
     data.ctrl[:] = goals
     mujoco.mj_step(model, data, nstep=200)  # warm-up
-    t0, c0 = time.perf_counter(), time.process_time()
-    mujoco.mj_step(model, data, nstep=nstep)
-    dt, dc = time.perf_counter() - t0, time.process_time() - c0
-    return {"steps": nstep, "seconds": dt, "steps_per_s": nstep / dt, "steps_per_cpu_s": nstep / max(dc, 1e-9)}
+    pieces = []
+    for m in _split(nstep, BARE_PIECES):
+        t0, c0 = time.perf_counter(), time.process_time()
+        mujoco.mj_step(model, data, nstep=m)
+        pieces.append((m, time.perf_counter() - t0, time.process_time() - c0))
+    return _totals(pieces)
 
 
 class _RecordingBatch:
@@ -116,43 +145,47 @@ def replay_rate(config: str, mu: float, n: int, seed: int) -> dict:
 
     model = build_model(config, mu)     # (rollout_batch below switches MuJoCo's timers off, as for the runner)
     inputs = {k: np.asarray(v) for k, v in sample_controllers(n, seed).items()}
-    recorders: list[_RecordingBatch] = []
-
-    def factory(m: int) -> _RecordingBatch:
-        recorders.append(_RecordingBatch(m))
-        return recorders[-1]
-
     sched = trial_schedule(model)
-    rows = rollout_batch(config, mu, **inputs, controller_factory=factory, control_rate_hz=sched.control_rate_hz,
-                         chunk=n, model=model, record=True, share_settle=False)
-    goals = np.stack(recorders[0].goals)                      # (ticks, n, 5)
     sub, k_settle, k_start = sched.sub, sched.k_settle, sched.k_start
     lo, hi = model.actuator_ctrlrange[:, 0], model.actuator_ctrlrange[:, 1]
-    steps = np.asarray(rows["sim_steps"], dtype=np.int64)
     data = mujoco.MjData(model)
     key = model.key("neutral").id
-    finals = np.zeros((n, model.nq))
-    t0, c0 = time.perf_counter(), time.process_time()
-    for i in range(n):
-        mujoco.mj_resetDataKeyframe(model, data, key)
-        data.ctrl[:] = NEUTRAL_GOALS_RAD
-        for k in range(int(steps[i]) // sub):
-            if k == k_settle and rows["trace"]["k_end"][i] > 0:
-                data.qpos[:] = rows["trace"]["qpos"][i, 0]   # the runner's pose perturbation at the gait start
-            if k >= k_start:
-                data.ctrl[:] = np.clip(goals[k - k_start, i], lo, hi)
-            mujoco.mj_step(model, data, nstep=sub)
-        finals[i] = data.qpos
-    dt_wall, dt_cpu = time.perf_counter() - t0, time.process_time() - c0
-    # same workload: each replay ends where the runner's rollout ended
-    # (trace index k_end = the last pose the runner recorded; a fall inside the
-    # settle records none)
-    k_end = rows["trace"]["k_end"]
-    checked = [i for i in range(n) if k_end[i] > 0]
-    max_dev = max((float(np.abs(finals[i] - rows["trace"]["qpos"][i, k_end[i]]).max()) for i in checked), default=0.0)
-    total = int(steps.sum())
-    return {"steps": total, "seconds": dt_wall, "steps_per_s": total / dt_wall,
-            "steps_per_cpu_s": total / max(dt_cpu, 1e-9), "checked": len(checked), "max_final_qpos_dev": max_dev}
+    pieces, max_dev, checked = [], 0.0, 0
+    for a in range(0, n, PIECE):     # the runner's pieces (runner_rate), each recorded then replayed
+        recorders: list[_RecordingBatch] = []
+
+        def factory(m: int) -> _RecordingBatch:
+            recorders.append(_RecordingBatch(m))
+            return recorders[-1]
+
+        rows = rollout_batch(config, mu, **{k: v[a:a + PIECE] for k, v in inputs.items()},
+                             controller_factory=factory, control_rate_hz=sched.control_rate_hz,
+                             chunk=PIECE, model=model, record=True, share_settle=False)
+        goals = np.stack(recorders[0].goals)                      # (ticks, m, 5)
+        steps = np.asarray(rows["sim_steps"], dtype=np.int64)
+        m = steps.size
+        finals = np.zeros((m, model.nq))
+        t0, c0 = time.perf_counter(), time.process_time()
+        for i in range(m):
+            mujoco.mj_resetDataKeyframe(model, data, key)
+            data.ctrl[:] = NEUTRAL_GOALS_RAD
+            for k in range(int(steps[i]) // sub):
+                if k == k_settle and rows["trace"]["k_end"][i] > 0:
+                    data.qpos[:] = rows["trace"]["qpos"][i, 0]   # the runner's pose perturbation at the gait start
+                if k >= k_start:
+                    data.ctrl[:] = np.clip(goals[k - k_start, i], lo, hi)
+                mujoco.mj_step(model, data, nstep=sub)
+            finals[i] = data.qpos
+        pieces.append((int(steps.sum()), time.perf_counter() - t0, time.process_time() - c0))
+        # same workload: each replay ends where the runner's rollout ended
+        # (trace index k_end = the last pose the runner recorded; a fall inside the
+        # settle records none)
+        k_end = rows["trace"]["k_end"]
+        for i in range(m):
+            if k_end[i] > 0:
+                checked += 1
+                max_dev = max(max_dev, float(np.abs(finals[i] - rows["trace"]["qpos"][i, k_end[i]]).max()))
+    return {**_totals(pieces), "checked": checked, "max_final_qpos_dev": max_dev}
 
 
 def sample_controllers(n: int, seed: int) -> dict:
@@ -192,14 +225,16 @@ def runner_rate(config: str, mu: float, n: int, seed: int, evaluator: str) -> di
     kw = _runner_kwargs(evaluator, crit, share_settle=False)
     warm = sample_controllers(1, seed + 1000)
     fn(config, mu, **{k: np.asarray(v) for k, v in warm.items()}, **kw)  # warm-up (model build, caches)
-    inputs = sample_controllers(n, seed)
-    t0, c0 = time.perf_counter(), time.process_time()
-    rows = fn(config, mu, **{k: np.asarray(v) for k, v in inputs.items()}, **kw)
-    dt, dc = time.perf_counter() - t0, time.process_time() - c0
-    steps = int(np.asarray(rows["sim_steps"]).sum())
-    return {"rollouts": n, "steps": steps, "seconds": dt, "steps_per_s": steps / dt,
-            "steps_per_cpu_s": steps / max(dc, 1e-9),
-            "fell": int(np.asarray(rows["fell"]).sum()), "success": int(np.asarray(rows["success"]).sum())}
+    inputs = {k: np.asarray(v) for k, v in sample_controllers(n, seed).items()}
+    pieces, fell, success = [], 0, 0
+    for a in range(0, n, PIECE):     # one runner call per piece
+        t0, c0 = time.perf_counter(), time.process_time()
+        rows = fn(config, mu, **{k: v[a:a + PIECE] for k, v in inputs.items()}, **kw)
+        dt, dc = time.perf_counter() - t0, time.process_time() - c0
+        pieces.append((int(np.asarray(rows["sim_steps"]).sum()), dt, dc))
+        fell += int(np.asarray(rows["fell"]).sum())
+        success += int(np.asarray(rows["success"]).sum())
+    return {"rollouts": n, **_totals(pieces), "fell": fell, "success": success}
 
 
 def _velocity_skip(evaluator: str, crit, inputs: dict) -> "np.ndarray | None":
@@ -465,7 +500,19 @@ def _parallel(fn, args_list: list[tuple]) -> list[dict]:
 
 
 def _best(results: list[dict]) -> dict:
-    return max(results, key=lambda r: r["steps_per_s"])
+    """Several tries of one measurement (the same work each time) made one: piece by piece the
+    fastest try's time counts (wall and CPU apart), so a slow spell of the machine in one try
+    costs that try only the pieces it fell on."""
+    pieces = []
+    for p in zip(*[r["pieces"] for r in results]):
+        assert len({q[0] for q in p}) == 1, "tries of one measurement must do the same work"
+        pieces.append((p[0][0], min(q[1] for q in p), min(q[2] for q in p)))
+    return {**results[0], **_totals(pieces), "tries_steps_per_s": [round(r["steps_per_s"], 1) for r in results]}
+
+
+def _best_parallel(tries: list[list[dict]]) -> list[dict]:
+    """`_best` for each process slot of several k-process tries."""
+    return [_best([t[j] for t in tries]) for j in range(len(tries[0]))]
 
 
 def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, evaluator: str,
@@ -507,7 +554,7 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
 
     for k in counts:
         bare_tries, run_tries = tries[k]
-        bareW, runW = max(bare_tries, key=total), max(run_tries, key=total)
+        bareW, runW = _best_parallel(bare_tries), _best_parallel(run_tries)
         curve.append({"cores": k, "bare_steps_per_s": total(bareW), "runner_steps_per_s": total(runW),
                       "bare_steps_per_cpu_s": sum(r["steps_per_cpu_s"] for r in bareW),
                       "runner_steps_per_cpu_s": sum(r["steps_per_cpu_s"] for r in runW),
