@@ -16,8 +16,9 @@ In one run, on the same model (one configuration and μ):
 - both on 1 process and on W processes at once (scaling 1 → W cores);
 - every rate measured in ``--repeat`` rounds, interleaved (1-core bare,
   runner, replay, then the W-core ones, round after round), each timed in
-  pieces (runner calls of ``PIECE`` = 32 rollouts, the replay of the same
-  32, bare runs of a tenth of ``--bare-steps``): piece by piece the fastest
+  pieces (the runner's one call of ``--n`` rollouts by the runner's own time
+  marks, every 1 s of trial; the replay by ``PIECE`` = 16 rollouts; bare runs
+  by tenths of ``--bare-steps``): piece by piece the fastest
   round counts (`_best`). This machine's speed jumps between levels ±20 %
   apart every second or two, independently on each core; a best taken piece
   by piece over interleaved rounds gives every kind of measurement the same
@@ -63,10 +64,11 @@ def _full_steps() -> int:
     return trial_schedule().full_steps
 
 
-#: each rate is timed in pieces (the runner: calls of PIECE rollouts; bare: BARE_PIECES runs):
-#: this machine's speed changes from one second to the next, and the pieces let the best
-#: of several tries be taken piece by piece (`_best`)
-PIECE = 32
+#: each rate is timed in pieces (the runner: 1 s of trial of its one call, from the runner's
+#: time marks; the replay: PIECE rollouts; bare: BARE_PIECES runs): this machine's speed
+#: changes from one second to the next, and the pieces let the best of several tries be
+#: taken piece by piece (`_best`)
+PIECE = 16
 BARE_PIECES = 10
 
 
@@ -151,7 +153,7 @@ def replay_rate(config: str, mu: float, n: int, seed: int) -> dict:
     data = mujoco.MjData(model)
     key = model.key("neutral").id
     pieces, max_dev, checked = [], 0.0, 0
-    for a in range(0, n, PIECE):     # the runner's pieces (runner_rate), each recorded then replayed
+    for a in range(0, n, PIECE):     # PIECE rollouts at a time, recorded then replayed (a row does not depend on its call)
         recorders: list[_RecordingBatch] = []
 
         def factory(m: int) -> _RecordingBatch:
@@ -226,15 +228,19 @@ def runner_rate(config: str, mu: float, n: int, seed: int, evaluator: str) -> di
     warm = sample_controllers(1, seed + 1000)
     fn(config, mu, **{k: np.asarray(v) for k, v in warm.items()}, **kw)  # warm-up (model build, caches)
     inputs = {k: np.asarray(v) for k, v in sample_controllers(n, seed).items()}
-    pieces, fell, success = [], 0, 0
-    for a in range(0, n, PIECE):     # one runner call per piece
-        t0, c0 = time.perf_counter(), time.process_time()
-        rows = fn(config, mu, **{k: v[a:a + PIECE] for k, v in inputs.items()}, **kw)
-        dt, dc = time.perf_counter() - t0, time.process_time() - c0
-        pieces.append((int(np.asarray(rows["sim_steps"]).sum()), dt, dc))
-        fell += int(np.asarray(rows["fell"]).sum())
-        success += int(np.asarray(rows["success"]).sum())
-    return {"rollouts": n, **_totals(pieces), "fell": fell, "success": success}
+    stats: dict = {}
+    if evaluator == ev.REAL:
+        kw["stats"] = stats     # time marks every 1 s of trial: the pieces
+    t0, c0 = time.perf_counter(), time.process_time()
+    rows = fn(config, mu, **inputs, **kw)
+    t1, c1 = time.perf_counter(), time.process_time()
+    steps = int(np.asarray(rows["sim_steps"]).sum())
+    marks = [(0, t0, c0)] + list(stats.get("marks", [])) + [(steps, t1, c1)]
+    # one call, as a sweep's task; pieces between its marks (the setup in the first, the
+    # metrics in the last; marks of one chunk only: bench calls are one chunk)
+    pieces = [(b[0] - a[0], b[1] - a[1], b[2] - a[2]) for a, b in zip(marks, marks[1:])]
+    return {"rollouts": n, **_totals(pieces), "fell": int(np.asarray(rows["fell"]).sum()),
+            "success": int(np.asarray(rows["success"]).sum())}
 
 
 def _velocity_skip(evaluator: str, crit, inputs: dict) -> "np.ndarray | None":

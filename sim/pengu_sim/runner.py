@@ -95,6 +95,7 @@ window, heading = torso x axis projected on the floor):
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, fields
 from typing import Callable, Sequence
 
@@ -124,6 +125,8 @@ CHUNK = 640     # rollouts stepped together at most (memory: ~0.2 MB of traces e
 #: early_stop ends a rollout whose flight is longer than this: the longest
 #: flight rule any report needs (pengu_sim.report.analysis.FLIGHT_THRESHOLDS_S)
 DECIDED_FLIGHT_S = 0.1
+#: ticks between the time marks of ``stats`` (1 s of trial)
+MARK_TICKS = 100
 #: the MjData fields of mjSTATE_INTEGRATION (the batch's state rows), for the shared settle's fork
 STATE_FIELDS = ("time", "qpos", "qvel", "act", "history", "qacc_warmstart", "ctrl", "qfrc_applied",
                 "xfrc_applied", "eq_active", "mocap_pos", "mocap_quat", "userdata", "plugin_state", "plastic")
@@ -266,7 +269,9 @@ def rollout_batch(config, mu: float, *, f_hz, hip_phase_deg, leg_amp_deg, hip_am
     backend: who steps the physics, "mujoco" (C, default) or "warp[:device]" (MuJoCo
     Warp, pengu_sim.backends; chunk is then the number of worlds per device call).
     stats: a dict to which "simulated_steps" (physics steps actually stepped, a shared
-    settle's once) and "shared_steps" (steps one rollout stepped for a whole chunk) are added.
+    settle's once) and "shared_steps" (steps one rollout stepped for a whole chunk) are added,
+    and "marks": (simulated steps so far, perf_counter, process_time) every ``MARK_TICKS``
+    ticks of each chunk (the bench times the runner piece by piece with them).
     """
     from pengu_sim import mujoco_timers
     from pengu_sim.backends import parse_backend
@@ -478,8 +483,11 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
     # from the present (neutral) pose to its standing pose (hips at the hip
     # offset) and enters WALKING exactly at the gait start, t = settle_s.
     started = False
+    marks = stats.setdefault("marks", []) if stats is not None else None
     for k in range(sched.n_ticks):
         t = k * dtc
+        if marks is not None and k % MARK_TICKS == 0:
+            marks.append((simulated, time.perf_counter(), time.process_time()))
         if shared and not booked and (k == k_start or not alive[0]):
             copy_books()
             booked = True
@@ -585,6 +593,8 @@ def _run_chunk(model, cfg, arrays, torso_amp, torso_phase, ramp_s, cr: Criteria,
         stats["simulated_steps"] = stats.get("simulated_steps", 0) + simulated
         stats["shared_steps"] = stats.get("shared_steps", 0) + shared_steps
     rows = trace_metrics(planar, roll_tr, k_m0, k_end, f, dtc, n_w)
+    if marks is not None:   # (the rows' metrics below are timed with the last piece by the caller)
+        marks.append((simulated, time.perf_counter(), time.process_time()))
     clip1 = np.where(np.isnan(clip_end), np.asarray(ctl.vel_clip_count, dtype=np.float64), clip_end)
     clip_ticks = clip1 - (clip0 if clip0 is not None else clip1)
     fw_ok = 1.0 - np.clip(clip_ticks / np.maximum(k_end - k_m0, 1), 0, 1)
