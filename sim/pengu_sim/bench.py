@@ -672,8 +672,8 @@ CONFIG_CHOICES = ["C1", "C2", "C3", "C4", "C5", "C6"]
               help="Configuration of the model.")
 @click.option("--mu", type=Number(0.01, 2.0), default=0.3, show_default=True, help="Floor friction.")
 @click.option("--n", "n", type=click.IntRange(1, 100_000), default=128, show_default=True,
-              help="Rollouts per runner measurement (a sample of the paper grid; also the batch size, "
-                   "128 as in a sweep's tasks).")
+              help="Rollouts per runner measurement: a sample of the paper grid run as one runner call, "
+                   "as a sweep's task runs a plane's kept rows.")
 @click.option("--bare-steps", type=click.IntRange(1, 100_000_000), default=60000, show_default=True,
               help="Steps of the bare measurement.")
 @click.option("--workers", type=click.IntRange(0, 4096), default=0, show_default=True,
@@ -697,7 +697,9 @@ CONFIG_CHOICES = ["C1", "C2", "C3", "C4", "C5", "C6"]
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
 @click.option("--evaluator", hidden=True, default=None)
 def bench(config, mu, n, bare_steps, workers, seed, exit_sample, kept_sample, unit_sample, repeat, as_json, evaluator):
-    """Runner throughput against bare MuJoCo stepping (mj_step in C), 1 → all cores."""
+    """Runner throughput against bare MuJoCo stepping (mj_step in C), 1 → all cores, and the
+    paper grid's CPU-hours in full and with the sweep's shortcuts (about 11 minutes on 2 cores
+    with the defaults)."""
     from pengu_sim.sweep import evaluator as ev
 
     r = run_bench(config.upper(), mu, n, bare_steps, workers, evaluator or ev.REAL, seed, repeat, exit_sample,
