@@ -289,7 +289,7 @@ def kept_sample(n: int, seed: int, evaluator: str) -> dict:
     pick = rng.choice(keep, size=n)
     cfg = rng.choice(np.array(PAPER.configs), size=n)
     mus = rng.choice(np.array(PAPER.mu), size=n)
-    steps = fell = 0
+    fell = 0
     each: list[int] = []
     by_group: dict = {}
     for i in range(n):
@@ -470,10 +470,9 @@ def unit_sample(k: int, seed: int, evaluator: str, grid=None, workers: int = 1) 
     w = max(1, min(workers, len(picked)))
     shares = [picked[i::w] for i in range(w)]
     if w == 1:
-        done = run_units(picked, evaluator, grid if grid is not PAPER else None)
+        done = run_units(picked, evaluator, grid)
     else:
-        parts = _parallel(run_units, [(sh, evaluator, grid if grid is not PAPER else None) for sh in shares])
-        done = [r for part in parts for r in part]
+        done = [r for part in _parallel(run_units, [(sh, evaluator, grid) for sh in shares]) for r in part]
     counts = {key: len(units) for key, units in _strata(grid).items()}
     per_leg: dict = {}
     total_s, var = 0.0, 0.0

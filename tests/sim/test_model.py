@@ -162,6 +162,15 @@ def _crank_slider_shin_m(crank_rad):
     return mid - (z - np.sqrt(L * L - x * x))
 
 
+def _fixed_base_model(config: str):
+    """The configuration's model (μ 0.5) with its base fixed 0.5 m in the air and no gravity."""
+    spec = build_spec(config, 0.5)
+    spec.delete(spec.joint("root"))
+    spec.body("hip_axis").pos = [0, 0, 0.5]
+    spec.option.gravity = [0, 0, 0]
+    return spec.compile()
+
+
 def test_crank_zero_is_mid_stroke_and_dead_centres_give_20_mm():
     """leg = 0 is mid-stroke; turning the crank through its range moves the shin ±20 mm
     (the crank radius), the extremes at the dead centres (leg = +β0 and -(π - β0)), and
@@ -175,11 +184,7 @@ def test_crank_zero_is_mid_stroke_and_dead_centres_give_20_mm():
     shin = model.joint("leg_l_shin").qposadr[0]
     assert abs(data.qpos[shin]) < 1e-9
 
-    spec = build_spec("C1", 0.5)
-    spec.delete(spec.joint("root"))
-    spec.body("hip_axis").pos = [0, 0, 0.5]
-    spec.option.gravity = [0, 0, 0]
-    model = spec.compile()
+    model = _fixed_base_model("C1")
     data = mujoco.MjData(model)
     data.ctrl[:] = NEUTRAL_GOALS_RAD
     a = JOINTS.index("leg_l")
@@ -207,11 +212,7 @@ def test_crank_zero_is_mid_stroke_and_dead_centres_give_20_mm():
 def test_servo_no_load_speed(joint):
     """With the base fixed in the air and no gravity, a servo runs at ~354 deg/s (DESIGN §1/§5):
     the 4.1 N·m clamp against the damping 0.6636 N·m·s/rad."""
-    spec = build_spec("C2", 0.5)
-    spec.delete(spec.joint("root"))
-    spec.body("hip_axis").pos = [0, 0, 0.5]
-    spec.option.gravity = [0, 0, 0]
-    model = spec.compile()
+    model = _fixed_base_model("C2")
     data = mujoco.MjData(model)
     j = model.joint(joint)
     a = JOINTS.index(joint)
