@@ -5,6 +5,9 @@
 
 Several folders may be given: a (config, mu) plane found in more than one is
 taken from the last (e.g. the Gait R planes of a newer run of C4-C6 only).
+A folder swept with ``--replicas K`` (column ``replica``): the table's rows are
+replica 0's, and the successful and robust counts are followed by their mean
+± SD over the K replicas (the seeds alone move them that much).
 
 Per configuration and friction: successful and robust counts, the top-5 %
 speed of the successful rows, and the fastest robust controller with its gait
@@ -16,7 +19,6 @@ from __future__ import annotations
 
 import sys
 
-import numpy as np
 import pyarrow.dataset as ds
 
 
@@ -36,12 +38,20 @@ def main(folders: list[str]) -> None:
           "| clearance median / max [mm] | single support | contact changes / stride | U roll RMS [°] | R lean to loaded foot "
           "| torso pitch range [°] | torso at clamp | limiter acted | penetration max [mm] | loop violation max [mm] |")
     print("|" + " --- |" * 17)
-    for (cfg, mu), g in t.groupby(["config", "mu"], sort=True):
+    if "replica" not in t.columns:
+        t = t.assign(replica=0)
+    for (cfg, mu), g_all in t.groupby(["config", "mu"], sort=True):
+        g = g_all[g_all.replica == 0]
         ok = g[g.success]
         top5 = ok.fwd_speed_m_s.quantile(0.95) if len(ok) else float("nan")
         top5_mean = ok[ok.fwd_speed_m_s >= top5].fwd_speed_m_s.mean() if len(ok) else float("nan")
         rob = g[g.robust]
-        head = f"| {cfg} | {mu:g} | {len(ok)} | {len(rob)} | {top5_mean:.3f} |"
+        counts = g_all.groupby("replica")[["success", "robust"]].sum()
+        spread = ["", ""]
+        if len(counts) > 1:
+            spread = [f" ({counts[c].mean():.1f} ± {counts[c].std(ddof=1):.1f} over {len(counts)})"
+                      for c in ("success", "robust")]
+        head = f"| {cfg} | {mu:g} | {len(ok)}{spread[0]} | {len(rob)}{spread[1]} | {top5_mean:.3f} |"
         if not len(rob):
             print(head + " none |" + " |" * 12)
             continue

@@ -182,3 +182,58 @@ def test_run_json_has_the_variant_slip_and_power():
     assert res.exit_code == 0, res.output
     half = json.loads(res.output)
     assert half["variant"] == "timestep-0.5ms" and half["sim_steps"] == 2 * row["sim_steps"]
+
+
+def test_feet_under_hips_are_ellipsoids_under_the_hips():
+    """The alternative feet: one ellipsoid per leg, centred under its hip (5 mm inward for -in5mm),
+    lowest point where the sole's was (so the robot stands at the same hip height)."""
+    import mujoco
+
+    from pengu_sim.model import reset_neutral
+
+    for name, inward_m in (("feet-under-hips", 0.0), ("feet-under-hips-in5mm", 0.005)):
+        m = build_model("C3", 0.1, variant=name)
+        d = mujoco.MjData(m)
+        reset_neutral(m, d)
+        for side, sign in (("l", 1.0), ("r", -1.0)):
+            g = m.geom(f"foot_{side}").id
+            assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_ELLIPSOID
+            ax, ay, az = m.geom_size[g]
+            assert ax ** 2 / az == pytest.approx(0.36) and ay ** 2 / az == pytest.approx(0.09)   # radii
+            assert d.geom_xpos[g][1] == pytest.approx(sign * (0.055 - inward_m), abs=1e-4)
+            assert d.geom_xpos[g][2] - az == pytest.approx(0.0, abs=2e-3)      # lowest point on the floor
+    assert "feet-under-hips" not in STANDARD_SET and "friction-stiff" not in STANDARD_SET
+
+
+def test_friction_stiff_sets_the_friction_rows_solref_on_an_elliptic_cone():
+    m = build_model("C1", 0.1, variant="friction-stiff")
+    assert int(m.opt.cone) == 1      # elliptic
+    assert tuple(m.pair_solreffriction[0]) == (0.005, 1.0) and tuple(m.pair_solref[0]) == (0.03, 2.0)
+
+
+@pytest.mark.parametrize("kwargs, fragment", [
+    (dict(feet="hooves"), "soles or ellipsoids"),
+    (dict(feet="ellipsoids", foot_semi_axes_m=(0.06, 0.0, 0.01)), "three semi-axes"),
+    (dict(feet="ellipsoids", foot_inward_m=0.2), "foot_inward_m 0.2 outside"),
+    (dict(foot_inward_m=0.01), "apply to feet='ellipsoids'"),
+    (dict(friction_solref=(0.005, 1.0)), "needs cone='elliptic'"),
+    (dict(cone="elliptic", friction_solref=(0.0, 1.0)), "friction_solref"),
+])
+def test_alternative_fields_refuse_bad_values(kwargs, fragment):
+    with pytest.raises(InvalidValue, match=fragment):
+        Variant("bad", "bad", **kwargs)
+
+
+def test_feet_under_hips_give_the_high_com_more_single_support():
+    """The mechanism of README "Feet under the hips": on feet 110 mm apart, the high COM falls back
+    more slowly, so C6 unloads a foot for a third of the cycle where C1 stays in double support
+    (measured 0.33 against 0.00; seed 0, phase 60 deg, A_leg 70 deg, mu 0.1)."""
+    from pengu_sim.runner import rollout_batch
+
+    ss = {}
+    for cfg in ("C1", "C6"):
+        r = rollout_batch(cfg, 0.1, f_hz=[1.6], hip_phase_deg=[60.0], leg_amp_deg=[70.0], hip_amp_deg=[12.0],
+                          hip_offset_deg=[30.0], variant="feet-under-hips", early_stop=False)
+        assert not r["fell"][0]
+        ss[cfg] = float(r["single_support_frac"][0])
+    assert ss["C1"] < 0.1 and ss["C6"] > ss["C1"] + 0.2, ss

@@ -38,6 +38,7 @@ SOLE_OUTER_Y_M = 0.071          # sole outer edge from the midline: 68 mm wide s
 SOLE_HALF_LENGTH_M = 0.059      # 118 mm long soles
 SOLE_RADIUS_LATERAL_M = 0.55    # sideways arc about the midline (> COM height 0.16-0.20 m; README "Feet")
 SOLE_RADIUS_FORE_AFT_M = 0.36   # fore-aft arc (> COM height)
+FOOT_BELOW_PIN_M = 0.070        # the sole's lowest point below the slider pin (pengu.xml foot geom z)
 SOLE_TOP_M = 0.012              # flat top of the sole plate above its lowest point
 GRID = 10                       # vertices per side of the sole grid
 

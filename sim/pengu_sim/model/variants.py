@@ -37,6 +37,12 @@ DEFAULT_NO_LOAD_RAD_S = constants.DEFAULT_VEL_LIMIT_RAD_S
 #: the supply the default servo model's 4.1 N·m belongs to (the data sheet's 12 V row)
 DEFAULT_SUPPLY_V = 12.0
 SERVO_JOINTS = constants.JOINTS
+#: ellipsoid feet (alternative model, README.md "Feet under the hips"): 120 mm long, 60 mm wide,
+#: curvature radii at the bottom a_x**2 / a_z = 0.36 m fore-aft (the soles' fore-aft radius) and
+#: a_y**2 / a_z = 0.09 m sideways, two centres at different heights ("non-concentric")
+ELLIPSOID_FOOT_SEMI_AXES_M = (0.06, 0.03, 0.01)
+#: how far the foot may sit inward of the hip (m): 0.05 m puts its centre 5 mm from the midline
+MAX_FOOT_INWARD_M = 0.05
 
 
 @dataclass(frozen=True)
@@ -55,6 +61,10 @@ class Variant:
     no_load_speed_rad_s: float = DEFAULT_NO_LOAD_RAD_S  # servo damping = stall torque / this
     supply_v: float = DEFAULT_SUPPLY_V         # servo supply, for the electrical model (power_w, cot)
     timestep_s: float = 0.001                  # physics step
+    feet: str = "soles"                        # "soles" (the documented meshes) or "ellipsoids" (one per leg)
+    foot_semi_axes_m: tuple = ELLIPSOID_FOOT_SEMI_AXES_M   # ellipsoid feet: fore-aft, lateral, vertical
+    foot_inward_m: float = 0.0                 # ellipsoid feet: centre this far inward of the hip's vertical
+    friction_solref: tuple | None = None       # pair solreffriction (time constant s, damping ratio); elliptic only
 
     def __post_init__(self) -> None:
         if self.cone not in ("pyramidal", "elliptic"):
@@ -64,6 +74,22 @@ class Variant:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise InvalidValue(f"variant {self.name}: {name} {v} must be a positive number")
+        if self.feet not in ("soles", "ellipsoids"):
+            raise InvalidValue(f"variant {self.name}: feet {self.feet!r}: soles or ellipsoids")
+        axes = tuple(self.foot_semi_axes_m)
+        if len(axes) != 3 or not all(math.isfinite(a) and 0.0 < a <= 0.2 for a in axes):
+            raise InvalidValue(f"variant {self.name}: foot_semi_axes_m {axes}: three semi-axes in (0, 0.2] m")
+        if not (math.isfinite(self.foot_inward_m) and -MAX_FOOT_INWARD_M <= self.foot_inward_m <= MAX_FOOT_INWARD_M):
+            raise InvalidValue(f"variant {self.name}: foot_inward_m {self.foot_inward_m} outside "
+                               f"[-{MAX_FOOT_INWARD_M}, {MAX_FOOT_INWARD_M}] m")
+        if self.feet == "soles" and (axes != ELLIPSOID_FOOT_SEMI_AXES_M or self.foot_inward_m):
+            raise InvalidValue(f"variant {self.name}: foot_semi_axes_m and foot_inward_m apply to feet='ellipsoids'")
+        if self.friction_solref is not None:
+            ref = tuple(self.friction_solref)
+            if len(ref) != 2 or not all(math.isfinite(x) and x > 0 for x in ref):
+                raise InvalidValue(f"variant {self.name}: friction_solref {ref}: (time constant s, damping ratio) > 0")
+            if self.cone != "elliptic":   # MuJoCo applies solreffriction to elliptic cones only
+                raise InvalidValue(f"variant {self.name}: friction_solref needs cone='elliptic', got {self.cone!r}")
 
     @property
     def is_default(self) -> bool:
@@ -113,9 +139,22 @@ _ALL = [
     _supply(14.8, "two 2S LiPos in series, nominal; the top of the rated 10-14.8 V"),
     Variant("timestep-0.5ms", "physics step 0.5 ms instead of 1 ms", timestep_s=0.0005),
 ]
-VARIANTS: dict[str, Variant] = {v.name: v for v in _ALL}
-#: the standard set of the sensitivity check (every variant; "default" first)
-STANDARD_SET: tuple[str, ...] = tuple(VARIANTS)
+#: alternative models, not perturbations of the default: outside the standard set (README.md
+#: "Feet under the hips" and "Creep and the friction constraint" give what was measured on them)
+_ALTERNATIVES = [
+    Variant("feet-under-hips", "one ellipsoid foot per leg centred under its hip (semi-axes 60 x 30 x 10 mm: "
+                               "curvature radii 0.36 m fore-aft, 0.09 m sideways) instead of the two soles "
+                               "meeting under the COM", feet="ellipsoids"),
+    Variant("feet-under-hips-in5mm", "feet-under-hips with each foot 5 mm inward of its hip",
+            feet="ellipsoids", foot_inward_m=0.005),
+    Variant("friction-stiff", "elliptic cone with a stiff frictional constraint (solreffriction 0.005 s, 1): "
+                              "the soft contact's tangential creep removed", cone="elliptic",
+            friction_solref=(0.005, 1.0)),
+]
+VARIANTS: dict[str, Variant] = {v.name: v for v in _ALL + _ALTERNATIVES}
+#: the standard set of the sensitivity check ("default" first; the alternative models are not in it)
+STANDARD_SET: tuple[str, ...] = tuple(v.name for v in _ALL)
+ALTERNATIVES: tuple[str, ...] = tuple(v.name for v in _ALTERNATIVES)
 DEFAULT = "default"
 
 
@@ -163,9 +202,32 @@ def apply_variant(spec, variant: Variant) -> None:
             mesh = spec.mesh(f"foot_{side}")
             mesh.file = ""
             mesh.uservert = np.asarray(verts, dtype=np.float64).ravel().tolist()
+    if variant.friction_solref is not None:
+        for name in FOOT_PAIRS:
+            spec.pair(name).solreffriction = list(variant.friction_solref)
+    if variant.feet == "ellipsoids":
+        _ellipsoid_feet(spec, variant)
     if variant.sole_lateral_shift_m:
         for side, sign in (("l", 1.0), ("r", -1.0)):   # + y is the left side
             for obj in (spec.geom(f"foot_{side}"), spec.geom(f"foot_{side}_visual"), spec.site(f"foot_{side}")):
                 pos = list(obj.pos)
                 pos[1] += sign * variant.sole_lateral_shift_m
                 obj.pos = pos
+
+
+def _ellipsoid_feet(spec, variant: Variant) -> None:
+    """Replace each sole by an ellipsoid whose lowest point is where the sole's was below the shin
+    (0.070 m below the slider pin), centred under the hip (foot_inward_m inward of it)."""
+    import mujoco
+
+    from pengu_sim.model.feet import FOOT_BELOW_PIN_M
+
+    ax, ay, az = (float(a) for a in variant.foot_semi_axes_m)
+    for side, inward_y in (("l", -1.0), ("r", 1.0)):     # +y is the left side: inward is -y for the left foot
+        y = inward_y * variant.foot_inward_m
+        for geom in (spec.geom(f"foot_{side}"), spec.geom(f"foot_{side}_visual")):
+            geom.type = mujoco.mjtGeom.mjGEOM_ELLIPSOID
+            geom.meshname = ""
+            geom.size = [ax, ay, az]
+            geom.pos = [0.0, y, -FOOT_BELOW_PIN_M + az]
+        spec.site(f"foot_{side}").pos = [0.0, y, -FOOT_BELOW_PIN_M]
