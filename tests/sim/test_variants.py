@@ -237,3 +237,32 @@ def test_feet_under_hips_give_the_high_com_more_single_support():
         assert not r["fell"][0]
         ss[cfg] = float(r["single_support_frac"][0])
     assert ss["C1"] < 0.1 and ss["C6"] > ss["C1"] + 0.2, ss
+
+
+def test_a_fit_parameter_file_is_a_variant_named_by_its_content(tmp_path):
+    """`--variant FILE`: the identified servo numbers replace the XML's; the name carries the file's
+    hash so that a changed file is refused; a delay (not a model field) is refused."""
+    from pengu_sim.model.variants import servo_file_variant
+    from pengu_sim.sysid.servo import ServoParams
+
+    nominal = ServoParams.from_model(build_model("C6", 0.1))
+    fitted = nominal.perturbed(kp_scale=0.8, damping_scale=1.3, armature_scale=2.0, frictionloss_add=0.02,
+                               torque_limit_nm=3.8)
+    path = tmp_path / "fit.json"
+    fitted.save(path)
+    v = get_variant(str(path))
+    assert v.name.startswith(f"{path}@") and len(v.name.split("@")[-1]) == 12
+    got = ServoParams.from_model(build_model("C6", 0.1, variant=v))
+    for k in ("kp", "damping", "armature", "frictionloss", "torque_limit_nm"):
+        assert np.allclose(getattr(got, k), getattr(fitted, k)), k
+    m = build_model("C6", 0.1, variant=v)
+    assert np.allclose(m.actuator_biasprm[:, 1], -fitted.kp)          # position actuator: bias = -kp
+    assert get_variant(v.name) == v                                   # a worker resolves the name again
+    fitted.perturbed(kp_scale=1.1).save(path)
+    with pytest.raises(InvalidValue, match="has changed since"):
+        get_variant(v.name)
+    fitted.perturbed(delay_s=0.008).save(path)
+    with pytest.raises(InvalidValue, match="delay_s 0.008"):
+        servo_file_variant(str(path))
+    with pytest.raises(InvalidValue, match="no such servo parameter file"):
+        get_variant(str(tmp_path / "missing.json"))

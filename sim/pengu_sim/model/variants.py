@@ -65,6 +65,9 @@ class Variant:
     foot_semi_axes_m: tuple = ELLIPSOID_FOOT_SEMI_AXES_M   # ellipsoid feet: fore-aft, lateral, vertical
     foot_inward_m: float = 0.0                 # ellipsoid feet: centre this far inward of the hip's vertical
     friction_solref: tuple | None = None       # pair solreffriction (time constant s, damping ratio); elliptic only
+    #: identified servos (a `pengu sim fit` parameter file): per joint in JOINTS order, the tuple
+    #: (kp N·m/rad, damping N·m·s/rad, armature kg·m², frictionloss N·m, torque limit N·m); None = the XML's
+    servo_table: tuple | None = None
 
     def __post_init__(self) -> None:
         if self.cone not in ("pyramidal", "elliptic"):
@@ -84,6 +87,13 @@ class Variant:
                                f"[-{MAX_FOOT_INWARD_M}, {MAX_FOOT_INWARD_M}] m")
         if self.feet == "soles" and (axes != ELLIPSOID_FOOT_SEMI_AXES_M or self.foot_inward_m):
             raise InvalidValue(f"variant {self.name}: foot_semi_axes_m and foot_inward_m apply to feet='ellipsoids'")
+        if self.servo_table is not None:
+            rows = tuple(tuple(r) for r in self.servo_table)
+            if len(rows) != len(SERVO_JOINTS) or any(len(r) != 5 or not all(math.isfinite(x) and x >= 0 for x in r)
+                                                     for r in rows):
+                raise InvalidValue(f"variant {self.name}: servo_table needs one (kp, damping, armature, "
+                                   f"frictionloss, torque limit) row of numbers >= 0 per joint of "
+                                   f"{', '.join(SERVO_JOINTS)}")
         if self.friction_solref is not None:
             ref = tuple(self.friction_solref)
             if len(ref) != 2 or not all(math.isfinite(x) and x > 0 for x in ref):
@@ -165,9 +175,52 @@ def get_variant(variant: "str | Variant | None") -> Variant:
     if isinstance(variant, Variant):
         return variant
     key = str(variant).strip().lower()
-    if key not in VARIANTS:
-        raise InvalidValue(f"unknown model variant {variant!r}; one of {', '.join(VARIANTS)}")
-    return VARIANTS[key]
+    if key in VARIANTS:
+        return VARIANTS[key]
+    text = str(variant).strip()
+    if text.lower().endswith(".json") or FILE_HASH_SEP in text:
+        return servo_file_variant(text)
+    raise InvalidValue(f"unknown model variant {variant!r}; one of {', '.join(VARIANTS)}, "
+                       "or a servo parameter file of `pengu sim fit` (FILE.json)")
+
+
+#: a file variant's name is "PATH@SHA": the file's content hash is part of the name, so the rows, the
+#: sweep folder's identity and every worker process name the same numbers, and a changed file is refused
+FILE_HASH_SEP = "@"
+
+
+def servo_file_variant(ref: str) -> Variant:
+    """The variant of a `pengu sim fit` servo parameter file: the identified kp, damping, armature,
+    frictionloss and torque limit per joint replace the XML's (docs/sim-to-real.md).
+
+    ref: "PATH" or "PATH@SHA" (the name this returns; a worker or a resumed sweep passes it back, and
+    the file must still hash to SHA). The command delay is not a model field: the rollouts of the
+    runner step the goals without a delay, so a file with delay_s > 0 is refused rather than run
+    without it."""
+    import hashlib
+    from pathlib import Path
+
+    from pengu_sim.sysid.servo import ServoParams
+
+    path_text, _, want = ref.partition(FILE_HASH_SEP)
+    path = Path(path_text)
+    if not path.is_file():
+        raise InvalidValue(f"--variant {ref}: no such servo parameter file {path_text!r} "
+                           f"(or an unknown variant name; the names: {', '.join(VARIANTS)})")
+    data = path.read_bytes()
+    sha = hashlib.sha256(data).hexdigest()[:12]
+    if want and want != sha:
+        raise InvalidValue(f"--variant {ref}: {path_text} has changed since (its content hash is now {sha}); "
+                           "rows of the old and the new numbers are never mixed")
+    params = ServoParams.load(path_text, "--variant")
+    if params.delay_s > 0.0:
+        raise InvalidValue(f"--variant {ref}: delay_s {params.delay_s:g} s: the runner applies no command delay "
+                           "(pengu sim replay --params does); set delay_s to 0 in a copy to run the rest")
+    table = tuple(tuple(float(getattr(params, k)[i]) for k in ("kp", "damping", "armature", "frictionloss",
+                                                                 "torque_limit_nm"))
+                  for i in range(len(SERVO_JOINTS)))
+    return Variant(f"{path_text}{FILE_HASH_SEP}{sha}", f"servos identified in {path_text} (sha256 {sha})",
+                   servo_table=table)
 
 
 def apply_variant(spec, variant: Variant) -> None:
@@ -195,6 +248,14 @@ def apply_variant(spec, variant: Variant) -> None:
         for joint in SERVO_JOINTS:
             spec.joint(joint).damping[0] = variant.servo_damping
             spec.actuator(f"{joint}_act").forcerange = [-variant.stall_torque_nm, variant.stall_torque_nm]
+    if variant.servo_table is not None:
+        for joint, (kp, damping, armature, frictionloss, torque) in zip(SERVO_JOINTS, variant.servo_table):
+            act = spec.actuator(f"{joint}_act")
+            act.gainprm[0] = kp
+            act.biasprm[1] = -kp
+            act.forcerange = [-torque, torque]
+            jnt = spec.joint(joint)
+            jnt.damping[0], jnt.armature, jnt.frictionloss = damping, armature, frictionloss
     if variant.sole_radius_scale != 1.0:
         for side in ("l", "r"):
             verts = feet.sole_vertices(side, feet.SOLE_RADIUS_LATERAL_M * variant.sole_radius_scale,
