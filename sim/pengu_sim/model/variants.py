@@ -200,7 +200,7 @@ def servo_file_variant(ref: str) -> Variant:
     import hashlib
     from pathlib import Path
 
-    from pengu_sim.sysid.servo import ServoParams
+    from pengu_sim.model.servo_params import ServoParams
 
     path_text, _, want = ref.partition(FILE_HASH_SEP)
     path = Path(path_text)
