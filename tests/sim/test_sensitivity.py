@@ -13,7 +13,7 @@ def _row(config, fell, speed, creep=0.3, seed=0):
     return {"variant": "v", "config": config, "mu": 0.1, "seed": seed, "success": not fell, "fell": fell,
             "fwd_speed_m_s": speed, "clear_med_m": 0.02, "single_support_frac": 0.9, "double_support_frac": 0.1,
             "contact_changes_per_stride": 2.0 + speed, "stance_creep_frac": creep, "foot_sideways_speed_m_s": 0.01,
-            "power_w": 5.0, "cot": 2.0}
+            "power_w": 5.0, "cot": 2.0, "torso_lateral_amp_m": 0.005}
 
 
 def test_summary_counts_falls_and_averages_the_standing_rollouts():
@@ -80,3 +80,34 @@ def test_reduced_sweep_counts_follow_the_edge_rule(monkeypatch):
     assert e["top5_speed_m_s"] == np.mean([0.29, 0.28])   # ceil(0.05 * 29) = 2 fastest
     line = sens.sweep_markdown(["impratio-10"], [out])[2]
     assert line.startswith("| `impratio-10` | 29 / 25 / 0.285 |")
+
+
+def _walker(config, *, ds, ss, torso_m, changes=2.0, clear_m=0.02, creep=0.1, fell=False, mu=0.1, seed=0):
+    r = _row(config, fell, 0.1, creep, seed)
+    r.update(double_support_frac=ds, single_support_frac=ss, torso_lateral_amp_m=torso_m,
+             contact_changes_per_stride=changes, clear_med_m=clear_m, mu=mu)
+    return r
+
+
+def test_findings_are_the_study_pattern_on_the_walkers():
+    """Each finding from the walker rows at mu 0.1 (means over the seeds that stood), and the table."""
+    study = [_walker("C1", ds=0.7, ss=0.3, torso_m=0.004), _walker("C1", ds=0.6, ss=0.4, torso_m=0.006, seed=1),
+             _walker("C6", ds=0.3, ss=0.7, torso_m=0.009), _walker("C4", ds=0.5, ss=0.5, torso_m=0.1, mu=0.5)]
+    f = sens.findings(study)
+    assert all(f[k] is True for k, _ in sens.FINDINGS), f
+    soles = [_walker("C1", ds=0.05, ss=0.95, torso_m=0.002, creep=0.44),
+             _walker("C6", ds=0.04, ss=0.96, torso_m=0.0075, creep=0.27)]
+    f = sens.findings(soles)
+    assert f == {"walkers stand": True, "C1 mostly double support": False, "C6 single ≥ 1.5 × C1": False,
+                 "C6 larger torso sway": True, "real steps": True, "creep < 25 %": False}
+    chatter = [_walker("C1", ds=1.0, ss=0.0, torso_m=0.01, changes=42, clear_m=0.0),
+               _walker("C6", ds=0.55, ss=0.45, torso_m=0.011, changes=32, clear_m=0.0026),
+               _walker("C3", ds=0.5, ss=0.5, torso_m=0.01, fell=True)]
+    f = sens.findings(chatter)
+    assert f["walkers stand"] is False and f["real steps"] is False and f["C6 single ≥ 1.5 × C1"] is True
+    c1_fell = [_walker("C1", ds=0.7, ss=0.3, torso_m=0.004, fell=True), _walker("C6", ds=0.3, ss=0.7, torso_m=0.009)]
+    f = sens.findings(c1_fell)
+    assert f["C1 mostly double support"] is None and f["real steps"] is None      # not measurable
+    table = sens.findings_markdown(["a", "b"], [study, soles])
+    assert table[2].startswith("| `a` | yes | yes | yes | yes | yes | yes |")
+    assert table[-1] == "| holds in | 2 of 2 | 1 of 2 | 1 of 2 | 2 of 2 | 2 of 2 | 1 of 2 |"

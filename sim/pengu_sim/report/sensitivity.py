@@ -12,7 +12,13 @@ default criteria. Per variant it prints: falls (of the rollouts), success,
 forward speed (mean and range of the rollouts that stood), the per-stride
 clearance median, the single and double support fractions, the contact
 changes per stride (the largest), the creep share of the stance travel and
-the sideways foot speed (means over the rollouts that stood).
+the sideways foot speed (means over the rollouts that stood); and whether
+each of ``FINDINGS`` holds in the variant (the walkers stand; at μ 0.1 C1
+mostly in double support, C6's single support at least 1.5 × C1's, C6's
+torso sway larger, real steps, creep under 25 %), with the share of the
+variants in which each holds. The findings at μ 0.12 (sideways foot speed,
+speeds and COT against the hardware) need the ``hardware`` sweep preset and
+``pengu sim compare-hardware``, not this command.
 
 The reduced sweep (on by default, ``--no-sweep`` skips it): per variant, an
 f × hip-phase plane around the default gait — f 1.50–1.70 Hz every 0.05 Hz ×
@@ -38,7 +44,26 @@ SWEEP_MU = 0.1
 SWEEP_F_HZ = (1.50, 1.55, 1.60, 1.65, 1.70)
 SWEEP_PHASE_DEG = (220.0, 230.0, 240.0, 250.0, 260.0, 270.0)
 ROW_FIELDS = ("success", "fell", "fwd_speed_m_s", "clear_med_m", "single_support_frac", "double_support_frac",
-              "contact_changes_per_stride", "stance_creep_frac", "foot_sideways_speed_m_s", "power_w", "cot")
+              "contact_changes_per_stride", "stance_creep_frac", "foot_sideways_speed_m_s", "power_w", "cot",
+              "torso_lateral_amp_m")
+#: a foot "off the floor" in a real step: the per-stride clearance median at least this (m). The
+#: first experiment with the feet under the hips was judged stepless because "C1's feet never
+#: rise 2 mm"; the crank's stroke allows about 40 mm.
+STEP_CLEARANCE_M = 0.002
+#: one toe-off and one touchdown per foot per stride, and one bounce at most
+MAX_CONTACT_CHANGES = 4.0
+#: the creep share of the stance travel the walkers must stay under at mu 0.1
+MAX_CREEP_SHARE = 0.25
+#: the findings each variant is checked for, from its walker rows at mu 0.1 (C1 against C6), in order
+FINDINGS = (
+    ("walkers stand", "no walker rollout falls (every case and seed)"),
+    ("C1 mostly double support", "C1's double support > 0.5 of the cycle"),
+    ("C6 single ≥ 1.5 × C1", "C6's single support at least 1.5 times C1's"),
+    ("C6 larger torso sway", "C6's torso lateral amplitude larger than C1's"),
+    ("real steps", f"C1 and C6: ≤ {MAX_CONTACT_CHANGES:g} contact changes per foot per stride and a per-stride "
+                   f"clearance median ≥ {1e3 * STEP_CLEARANCE_M:g} mm"),
+    ("creep < 25 %", f"creep share of the stance travel < {MAX_CREEP_SHARE:g} on every walker at μ 0.1"),
+)
 
 
 def run_variant(variant: str, seeds: int) -> list[dict]:
@@ -111,7 +136,51 @@ def summarize(variant: str, rows: list[dict]) -> dict:
             "single_support_frac": mean("single_support_frac"), "double_support_frac": mean("double_support_frac"),
             "contact_changes_max": max(vals("contact_changes_per_stride"), default=float("nan")),
             "stance_creep_frac": mean("stance_creep_frac"), "foot_sideways_speed_m_s": mean("foot_sideways_speed_m_s"),
-            "cot": mean("cot")}
+            "cot": mean("cot"), "findings": findings(rows)}
+
+
+def findings(rows: list[dict]) -> dict[str, bool | None]:
+    """Whether each of FINDINGS holds in one variant's walker rows (None: not measurable, e.g. C1
+    or C6 fell in every seed). Means over the seeds that stood, per configuration, at mu 0.1."""
+    def mean(config, key):
+        v = [r[key] for r in rows if r["config"] == config and r["mu"] == 0.1 and not r["fell"]
+             and math.isfinite(r[key])]
+        return sum(v) / len(v) if v else None
+
+    c1 = {k: mean("C1", k) for k in ("double_support_frac", "single_support_frac", "torso_lateral_amp_m",
+                                     "contact_changes_per_stride", "clear_med_m")}
+    c6 = {k: mean("C6", k) for k in c1}
+
+    def both(test):
+        if any(v is None for v in (*c1.values(), *c6.values())):
+            return None
+        return bool(test())
+
+    creep = [r["stance_creep_frac"] for r in rows if r["mu"] == 0.1 and not r["fell"]]
+    return {
+        FINDINGS[0][0]: not any(r["fell"] for r in rows),
+        FINDINGS[1][0]: None if c1["double_support_frac"] is None else c1["double_support_frac"] > 0.5,
+        FINDINGS[2][0]: both(lambda: c6["single_support_frac"] >= 1.5 * c1["single_support_frac"]),
+        FINDINGS[3][0]: both(lambda: c6["torso_lateral_amp_m"] > c1["torso_lateral_amp_m"]),
+        FINDINGS[4][0]: both(lambda: all(d["contact_changes_per_stride"] <= MAX_CONTACT_CHANGES
+                                         and d["clear_med_m"] >= STEP_CLEARANCE_M for d in (c1, c6))),
+        FINDINGS[5][0]: (all(math.isfinite(c) and c < MAX_CREEP_SHARE for c in creep) if creep else None),
+    }
+
+
+def findings_markdown(names, results: list[list[dict]]) -> list[str]:
+    """The variants × findings table, and per finding the share of variants in which it holds."""
+    def mark(v):
+        return "–" if v is None else ("yes" if v else "no")
+
+    table = [findings(rows) for rows in results]
+    head = ["variant"] + [name for name, _ in FINDINGS]
+    out = ["| " + " | ".join(head) + " |", "| " + " | ".join("---" for _ in head) + " |"]
+    for name, f in zip(names, table):
+        out.append(f"| `{name}` | " + " | ".join(mark(f[k]) for k, _ in FINDINGS) + " |")
+    share = [sum(1 for f in table if f[k]) for k, _ in FINDINGS]
+    out.append("| holds in | " + " | ".join(f"{n} of {len(table)}" for n in share) + " |")
+    return out
 
 
 def markdown(summary: list[dict]) -> list[str]:
@@ -202,6 +271,8 @@ def sensitivity(variants, seeds, sweep, workers, as_json):
         return
     click.echo(f"default gait on {', '.join(f'{c} μ{m:g}' for c, m in CASES)}, seeds 0..{seeds - 1}:")
     click.echo("\n".join(markdown(summary)))
+    click.echo("\nfindings (from the walkers at μ 0.1; " + "; ".join(f"{k}: {d}" for k, d in FINDINGS) + "):")
+    click.echo("\n".join(findings_markdown(names, results)))
     if sweep:
         click.echo(f"\nreduced sweep at μ {SWEEP_MU:g}: f {SWEEP_F_HZ[0]:g}-{SWEEP_F_HZ[-1]:g} Hz x phase "
                    f"{SWEEP_PHASE_DEG[0]:g}-{SWEEP_PHASE_DEG[-1]:g} deg, {len(SWEEP_F_HZ) * len(SWEEP_PHASE_DEG)} "
