@@ -75,15 +75,19 @@ def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu:
 
 @click.command()
 @click.argument("logs", nargs=-1, required=True, type=click.Path(dir_okay=False))
-@click.option("--params", "which", type=click.Choice(["servo"]), default="servo", show_default=True,
-              help="What to identify (servo: kp, damping, armature, frictionloss, command delay).")
+@click.option("--params", "which", type=click.Choice(["servo", "contact"]), default="servo", show_default=True,
+              help="What to identify (servo: kp, damping, armature, frictionloss, command delay, from stand "
+                   "logs; contact: the floor friction mu, from walking trials with motion capture, C3D).")
 @click.option("--per-joint", is_flag=True, help="One set of servo numbers per joint (default: shared by all).")
 @click.option("--config", default="C6", show_default=True, type=_CONFIGS, help="Robot configuration.")
 @click.option("--mu", type=Number(0.01, 2.0), default=0.1, show_default=True, help="Floor friction μ.")
 @click.option("--max-iters", type=click.IntRange(1, 1000), default=50, show_default=True,
               help="Most optimizer iterations.")
-@click.option("--out", "out", type=click.Path(dir_okay=False), default="servo_params.json", show_default=True,
-              help="Where to write the identified parameters (JSON, docs/sim-to-real.md).")
+@click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
+              help="Where to write the identified parameters (JSON, docs/sim-to-real.md; default "
+                   "servo_params.json, contact_params.json with --params contact).")
+@click.option("--seeds", type=click.IntRange(2, 20), default=2, show_default=True,
+              help="--params contact: seeds of the IMU noise and pose perturbation per simulated trial.")
 @click.option("--json", "as_json", is_flag=True, help="The fit report as JSON on stdout.")
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False), default=None, metavar="DIR",
               help="Replay each log before (the model's numbers) and after (the fitted ones) and write "
@@ -97,17 +101,27 @@ def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu:
               help="Fit the present positions only (default: positions and currents; the model's current "
                    "is the actuator torque over the XM430's 1.78 N·m/A).")
 @click.option("--verbose", is_flag=True, help="Print the optimizer's iterations.")
-def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: int, out: str,
+def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: int, out: str | None, seeds: int,
         as_json: bool, plots_dir: str | None, report_html: str | None, torque_limit: bool, no_current: bool, verbose: bool) -> None:
-    """Identify the servo model from stand logs (mujoco.sysid).
+    """Identify the servo model from stand logs (mujoco.sysid), or the floor friction from walking trials.
 
-    The logs are of the robot on a stand (`pengu gait excite`, docs/sim-to-real.md).
+    --params servo: the logs are of the robot on a stand (`pengu gait excite`, docs/sim-to-real.md).
     The logged goals drive the model through a command delay; kp, damping,
     armature, frictionloss and the delay are fitted to the logged present
     position and current, within physical bounds, with 95 % intervals.
     Ill-conditioned fits and undetermined parameters are named as such.
+
+    --params contact: LOGS are walking trials with motion capture (C3D with the
+    configuration and gait in their PENGU parameters); mu is fitted to each
+    trial's forward speed, lateral COM sway and sideways foot speed, simulated
+    with the trial's gait (pengu_sim.sysid.contact), with a 95 % interval.
     """
     from pengu.files import distinct_paths, input_file, output_dir, output_file
+
+    if which == "contact":
+        _fit_contact(logs, out or "contact_params.json", seeds, as_json)
+        return
+    out = out or "servo_params.json"
     from pengu_sim.sysid.fit import fit_servo, require_sysid
     from pengu_sim.sysid.logdata import load_log
 
@@ -156,6 +170,34 @@ def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: in
     for r in rep.get("replays", []):
         click.echo(f"replay {r['log']}: worst joint RMS {r['before_pos_rms_err_deg_max']:.3f}° before, "
                    f"{r['after_pos_rms_err_deg_max']:.3f}° after ({r['before_png']}, {r['after_png']})")
+
+
+def _fit_contact(trials, out: str, seeds: int, as_json: bool) -> None:
+    """`pengu sim fit --params contact`: mu from walking trials (pengu_sim.sysid.contact)."""
+    from pengu.files import atomic_output, distinct_paths, input_file, output_file
+    from pengu_sim.sysid.contact import fit_mu, load_trial
+
+    for p in trials:
+        if not p.strip():
+            raise InvalidValue("LOGS: an empty path; give walking trials (.c3d)")
+        input_file("LOGS", p, "mocap trial")
+        if not p.lower().endswith(".c3d"):
+            raise InvalidValue(f"LOGS {p}: --params contact reads walking trials with motion capture (.c3d)")
+    output_file("--out", out)
+    distinct_paths({f"LOGS[{i}]": p for i, p in enumerate(trials)}, {"--out": out})
+    loaded = [load_trial(p) for p in trials]
+    res = fit_mu(loaded, seeds=tuple(range(1, seeds + 1)))
+    with atomic_output(out, "contact parameters") as tmp:
+        tmp.write_text(json.dumps(strict_json(res), indent=2) + "\n")
+    if as_json:
+        click.echo(json.dumps(strict_json({**res, "out": out}), indent=2))
+        return
+    lo, hi = res["ci95"]
+    click.echo(f"contact fit of {len(trials)} trial(s): {res['rollouts']} rollouts, {res['wall_s']:.1f} s")
+    flag = "" if res["determined"] else "  NOT DETERMINED (the interval reaches the searched range's edge)"
+    click.echo(f"mu {res['mu']:.4f}  95 % interval [{lo:.4f}, {hi:.4f}]  chi2 {res['chi2_min']:.2f} "
+               f"({res['dof']} dof){flag}")
+    click.echo(f"written: {out} (sweep or run at this friction with --mu)")
 
 
 def _before_after(logs, params, plots_dir: str, config: str, mu: float) -> list[dict]:

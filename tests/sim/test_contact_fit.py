@@ -1,0 +1,91 @@
+"""`pengu sim fit --params contact` (pengu_sim.sysid.contact): mu from walking trials with motion capture."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from pengu.errors import InvalidValue
+from pengu_sim.sysid import contact
+
+TRUE_MU = 0.15
+GAITS = ((1.6, 240.0), (1.55, 250.0))      # two C4 gaits that walk at mu 0.1-0.5 (docs/walkers.md)
+
+
+@pytest.fixture(scope="module")
+def trials(tmp_path_factory):
+    """Two simulated trials of C4 at mu 0.15 (seed 0), exported as a mocap system would record them."""
+    from pengu_sim.mocap_export import export_trial
+
+    d = tmp_path_factory.mktemp("walking")
+    paths = []
+    for i, (f, ph) in enumerate(GAITS):
+        p = d / f"c4_{i}.c3d"
+        export_trial("C4", TRUE_MU, p, None, f_hz=f, hip_phase_deg=ph, leg_amp_deg=70.0, hip_amp_deg=12.0,
+                     hip_offset_deg=30.0, seed=0)
+        paths.append(str(p))
+    return paths
+
+
+def test_known_answer_mu_0_15_is_recovered(trials):
+    """The friction of the trials (0.15, not the model's 0.1) comes back within 10 % and inside its
+    95 % interval, from other seeds than the trials' own (measured: 0.1505, [0.135, 0.163])."""
+    loaded = [contact.load_trial(p) for p in trials]
+    assert [t.config for t in loaded] == ["C4", "C4"] and loaded[1].gait["f_hz"] == 1.55
+    res = contact.fit_mu(loaded, seeds=(1, 2), coarse_points=9, fine_points=5)
+    lo, hi = res["ci95"]
+    assert res["determined"] and lo <= TRUE_MU <= hi, res
+    assert abs(res["mu"] - TRUE_MU) <= 0.1 * TRUE_MU or hi - lo > 0.2 * TRUE_MU, res
+    assert hi - lo < 0.1      # the trials do determine it
+    c = dict((round(m, 4), v) for m, v in res["curve"])
+    assert c[0.1] > res["chi2_min"] + contact.CHI2_95     # the model's own mu is refused by the trials
+
+
+def test_a_trial_without_its_gait_is_one_line(tmp_path, trials):
+    from pengu.analysis.io import read_mocap, write_mocap_c3d
+
+    m = read_mocap(trials[0])
+    m.meta = {k: v for k, v in m.meta.items() if k not in ("f_hz", "hip_phase_deg")}
+    p = tmp_path / "bare.c3d"
+    write_mocap_c3d(p, m)
+    with pytest.raises(InvalidValue, match="lack f_hz, hip_phase_deg"):
+        contact.load_trial(str(p))
+
+
+def test_misfit_and_interval_rules():
+    t = [contact.WalkingTrial("t", "C4", {}, {"fwd_speed_m_s": 0.1, "com_lateral_amp_m": 0.004,
+                                                 "foot_sideways_speed_m_s": 0.001})]
+    sims = np.array([[[0.1, 0.004, 0.001], [0.1, 0.004, 0.001]]])
+    assert contact.chi2(t, sims) == 0.0
+    sims[0, 0, 0] = 0.104; sims[0, 1, 0] = 0.104         # 2 floors off, no spread
+    assert contact.chi2(t, sims) == pytest.approx(4.0)
+    sims[0, 1, :] = np.nan                                 # a fall: a penalty per statistic
+    assert contact.chi2(t, sims) == pytest.approx(contact.FALL_PENALTY * 3)
+    mu = np.array([0.1, 0.2, 0.3, 0.4])
+    lo, hi, closed = contact._interval(mu, np.array([10.0, 0.0, 2.0, 10.0]))
+    assert closed and 0.1 < lo < 0.2 < 0.3 < hi < 0.4
+    assert contact._interval(mu, np.array([0.0, 1.0, 2.0, 10.0]))[2] is False    # reaches the edge
+    with pytest.raises(InvalidValue, match="at least two"):
+        contact.fit_mu(t, seeds=(1,))
+
+
+def test_cli_writes_the_fit_and_refuses_other_files(tmp_path, trials, monkeypatch):
+    from pengu.cli.main import cli as main
+
+    def fake(loaded, *, seeds):
+        assert [t.path for t in loaded] == trials[:1] and seeds == (1, 2, 3)
+        return {"kind": contact.FILE_KIND, "mu": 0.149, "ci95": [0.13, 0.17], "determined": True,
+                "chi2_min": 0.5, "dof": 2, "rollouts": 60, "wall_s": 1.0}
+
+    monkeypatch.setattr(contact, "fit_mu", fake)
+    out = tmp_path / "contact.json"
+    res = CliRunner().invoke(main, ["sim", "fit", "--params", "contact", trials[0], "--seeds", "3", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "mu 0.1490  95 % interval [0.1300, 0.1700]" in res.output
+    assert json.loads(out.read_text())["mu"] == 0.149
+    csv = tmp_path / "trial.csv"
+    csv.write_text("t,x\n")
+    res = CliRunner().invoke(main, ["sim", "fit", "--params", "contact", str(csv)])
+    assert res.exit_code == 2 and "reads walking trials with motion capture (.c3d)" in res.output
