@@ -223,6 +223,38 @@ def servo_power_from_trace(model, qpos: np.ndarray, goal_rad: np.ndarray, dt_s: 
     return p, p / bus_v
 
 
+def markers_from_qpos(model, config: str, qpos: np.ndarray):
+    """The virtual markers of a pose sequence (n, nq): (labels, xyz (n, m, 3), whole-body COM (n, 3),
+    torso heading on the floor (n, 2), not normalised), for any model of the robot with a free base
+    (the runner's, SITL's or a replay's)."""
+    import mujoco
+
+    mm = mass_model_from_mujoco(config)
+    data = mujoco.MjData(model)
+    labels = mm.marker_names
+    n = len(qpos)
+    xyz = np.zeros((n, len(labels), 3))
+    com = np.zeros((n, 3))
+    heading = np.zeros((n, 2))
+    root = model.body("hip_axis").id
+    torso = model.body("torso").id
+    frame_ids = {s: model.body(b[0]).id for s, b in SEGMENT_BODIES.items()}
+    for i in range(n):
+        data.qpos[:] = qpos[i]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        com[i] = data.subtree_com[root]
+        heading[i] = data.xmat[torso].reshape(3, 3)[:2, 0]
+        k = 0
+        for seg in mm.segments.values():
+            b = frame_ids[seg.name]
+            r, p = data.xmat[b].reshape(3, 3), data.xpos[b]
+            for local in seg.markers.values():
+                xyz[i, k] = p + r @ local
+                k += 1
+    return labels, xyz, com, heading
+
+
 def export_trial(config, mu: float, mocap_path: str | Path | None, power_path: str | Path | None = None, *,
                  f_hz: float, hip_phase_deg: float, leg_amp_deg: float, hip_amp_deg: float,
                  hip_offset_deg: float, criteria=None, window: str = "metric", rows=None,
@@ -254,8 +286,6 @@ def export_trial(config, mu: float, mocap_path: str | Path | None, power_path: s
     floor, normalised), ``t_s`` (file time, 0 at the first frame), ``t0_s`` (trial time of
     frame 0), ``mean_power_w`` and the paths written.
     """
-    import mujoco
-
     from pengu.analysis.io import MocapTrial, write_mocap_c3d, write_power_csv
     from pengu_sim.configs import get_config
     from pengu_sim.model import build_model
@@ -284,28 +314,7 @@ def export_trial(config, mu: float, mocap_path: str | Path | None, power_path: s
     goal = np.asarray(tr["goal_rad"][0][sel], dtype=np.float64)
     t = t_all[sel]
 
-    mm = mass_model_from_mujoco(cfg.name)
-    data = mujoco.MjData(model)
-    labels = mm.marker_names
-    xyz = np.zeros((len(t), len(labels), 3))
-    com = np.zeros((len(t), 3))
-    heading = np.zeros((len(t), 2))
-    root = model.body("hip_axis").id
-    torso = model.body("torso").id
-    frame_ids = {s: model.body(b[0]).id for s, b in SEGMENT_BODIES.items()}
-    for i in range(len(t)):
-        data.qpos[:] = qpos[i]
-        mujoco.mj_kinematics(model, data)
-        mujoco.mj_comPos(model, data)
-        com[i] = data.subtree_com[root]
-        heading[i] = data.xmat[torso].reshape(3, 3)[:2, 0]
-        k = 0
-        for seg in mm.segments.values():
-            b = frame_ids[seg.name]
-            r, p = data.xmat[b].reshape(3, 3), data.xpos[b]
-            for local in seg.markers.values():
-                xyz[i, k] = p + r @ local
-                k += 1
+    labels, xyz, com, heading = markers_from_qpos(model, cfg.name, qpos)
     if marker_noise_m > 0:
         xyz = xyz + np.random.default_rng(noise_seed).normal(0.0, marker_noise_m, xyz.shape)
     meta = {"config": cfg.name, "gait": cfg.gait, "com_ratio": f"{cfg.com_ratio:.2f}", "mu": f"{mu:g}",

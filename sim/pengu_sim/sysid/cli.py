@@ -25,16 +25,22 @@ _CONFIGS = click.Choice(list(CONFIGS))
               help="Seed of the simulated IMU's noise and clock phase.")
 @click.option("--plot", "plot_out", type=click.Path(dir_okay=False), default=None, metavar="OUT.png",
               help="Measured against simulated traces, one panel per joint plus torso roll and pitch.")
+@click.option("--mocap", "mocap", type=click.Path(dir_okay=False), default=None, metavar="TRIAL.c3d",
+              help="A motion-capture trial of the same walk: COM path, forward speed and sideways foot speed "
+                   "of the replay against it (both through the analysis of `pengu analyze trial`).")
+@click.option("--mocap-t0", "mocap_t0_s", type=Number(0.0, 1e6), default=None, metavar="S",
+              help="Firmware time [s] of the trial's first frame (default: its PENGU:FW_T0_S parameter).")
 @click.option("--json", "as_json", is_flag=True, help="The report as JSON on stdout.")
 def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu: float, seed: int,
-           plot_out: str | None, as_json: bool) -> None:
+           plot_out: str | None, mocap: str | None, mocap_t0_s: float | None, as_json: bool) -> None:
     """Replay a telemetry log in the simulation, through the firmware core.
 
     The log's host frames (stand, set_gait, start, stop, heartbeats, as sent)
     go to the firmware core at the ticks they reached the robot, from the
     logged initial pose; the simulated telemetry is compared with the logged
     one frame by frame: per joint RMS error of position and velocity and the
-    tracking lag, torso roll and pitch against the IMU.
+    tracking lag, torso roll and pitch against the IMU; with --mocap, the
+    body's path against a motion-capture trial of the same walk.
     """
     from pengu.files import distinct_paths, image_suffixes, input_file, output_file
     from pengu_sim.sysid.logdata import load_log
@@ -47,12 +53,15 @@ def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu:
     input_file("LOG", log, "telemetry log")         # a FIFO or a folder is named, never opened
     if params_file is not None:
         input_file("--params", params_file, "servo parameter file")
+    if mocap is not None:
+        input_file("--mocap", mocap, "mocap trial")
     if plot_out is not None:
         output_file("--plot", plot_out, image_suffixes(), what="image")
-    distinct_paths({"LOG": log, "--params": params_file}, {"--plot": plot_out})
+    distinct_paths({"LOG": log, "--params": params_file, "--mocap": mocap}, {"--plot": plot_out})
     params = ServoParams.load(params_file, "--params") if params_file is not None else None
     lg = load_log(log)
-    rep = do_replay(lg, params, config=config, mu=mu, fixed_base=fixed_base, seed=seed)
+    rep = do_replay(lg, params, config=config, mu=mu, fixed_base=fixed_base, seed=seed, mocap=mocap,
+                    mocap_t0_s=mocap_t0_s)
     if plot_out:
         plot(rep, plot_out)
     out = public(rep)
@@ -69,6 +78,13 @@ def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu:
                    f"{v['lag_log_ms']:>12.0f} {v['lag_sim_ms']:>12.0f} {v['pos_range_deg']:>9.1f}")
     click.echo(f"torso roll RMS {out['torso_roll_rms_err_deg']:.3f}°, pitch RMS "
                f"{out['torso_pitch_rms_err_deg']:.3f}° (simulated IMU against the log's)")
+    m = out.get("mocap")
+    if m:
+        click.echo(f"mocap {m['trial']} ({m['duration_s']:.1f} s from firmware time {m['t0_s']:.2f} s): "
+                   f"COM path RMS {1000 * m['com_path_rms_err_m']:.1f} mm, final {1000 * m['com_path_final_err_m']:.1f} mm")
+        for key in ("fwd_speed_m_s", "foot_sideways_speed_m_s", "com_lateral_amp_m", "com_sideways_speed_m_s"):
+            v = m[key]
+            click.echo(f"  {key:<24} trial {v['trial']:.4f}  replay {v['replay']:.4f}  ratio {v['ratio']:.3f}")
     if plot_out:
         click.echo(f"plot: {plot_out}")
 

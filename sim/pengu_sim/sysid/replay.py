@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from pengu.constants import JOINTS
-from pengu.errors import LogFormatError
+from pengu.errors import InvalidValue, LogFormatError
 from pengu_sim.sysid.logdata import RobotLog
 
 #: Allowance for the receive latency folded into the clock offset [s].
@@ -48,7 +48,7 @@ def tx_schedule(log: RobotLog) -> list[tuple[float, bytes]]:
 
 
 def simulate_log(log: RobotLog, params=None, *, config: str = "C6", mu: float = 0.1, fixed_base: bool = False,
-                 seed: int = 0):
+                 seed: int = 0, record_poses: bool = False):
     """Run the log's host frames through firmware + model; the simulated telemetry columns."""
     from pengu.protocol import codec
     from pengu.protocol import generated as g
@@ -65,7 +65,8 @@ def simulate_log(log: RobotLog, params=None, *, config: str = "C6", mu: float = 
     t0 = max(t0, 0.0)
     duration = log.fw_t_s[-1] - t0 + period
     plant = ServoPlant(params, config=config, mu=mu, fixed_base=fixed_base, seed=seed,
-                       initial_pos_rad=log.pos_rad[0])
+                       initial_pos_rad=log.pos_rad[0], record_poses=record_poses)
+    plant.fw_t0_s = t0          # firmware time of plant time 0
     rx, _ = run_session(plant, sched, duration, t0_s=t0)
     frames = {}
     for _t, body in rx:
@@ -87,11 +88,18 @@ def _lag_s(t, goal, pos) -> float:
 
 
 def replay(log: RobotLog, params=None, *, config: str = "C6", mu: float = 0.1, fixed_base: bool = False,
-           seed: int = 0) -> dict:
-    """Replay and compare; a JSON-ready report (degrees for people, SI in the names)."""
+           seed: int = 0, mocap=None, mocap_t0_s: float | None = None) -> dict:
+    """Replay and compare; a JSON-ready report (degrees for people, SI in the names).
+
+    mocap: a motion-capture trial of the same walk (path or pengu.analysis.io.MocapTrial);
+    mocap_t0_s: the firmware time of its first frame (default: its PENGU parameter FW_T0_S).
+    Adds "mocap" (:func:`compare_mocap`)."""
     from pengu import _shim
 
-    frames, _ = simulate_log(log, params, config=config, mu=mu, fixed_base=fixed_base, seed=seed)
+    if mocap is not None and fixed_base:
+        raise InvalidValue("--mocap compares a walk on the floor: not with --fixed-base")
+    frames, plant = simulate_log(log, params, config=config, mu=mu, fixed_base=fixed_base, seed=seed,
+                                 record_poses=mocap is not None)
     ms = np.round(log.fw_t_s * 1000).astype(int)
     have = np.array([k in frames for k in ms])
     if have.sum() < 10:
@@ -119,7 +127,9 @@ def replay(log: RobotLog, params=None, *, config: str = "C6", mu: float = 0.1, f
         }
     roll_err = np.degrees(np.sqrt(np.mean((rp[:, 0] - log.imu_roll_rad[idx]) ** 2)))
     pitch_err = np.degrees(np.sqrt(np.mean((rp[:, 1] - log.imu_pitch_rad[idx]) ** 2)))
+    mocap_report = None if mocap is None else compare_mocap(plant, config, mocap, mocap_t0_s)
     return {
+        "mocap": mocap_report,
         "log": str(log.path), "frames_compared": int(idx.size), "frames_in_log": int(log.n),
         "duration_s": float(t[-1] - t[0]), "fixed_base": fixed_base, "config": config, "mu": mu,
         "params": "model" if params is None else params.to_dict(),
@@ -130,6 +140,57 @@ def replay(log: RobotLog, params=None, *, config: str = "C6", mu: float = 0.1, f
                     "roll": log.imu_roll_rad[idx], "sim_roll": rp[:, 0], "pitch": log.imu_pitch_rad[idx],
                     "sim_pitch": rp[:, 1]},
     }
+
+
+#: statistics of the trial's analysis (pengu analyze trial) compared with the replay's
+MOCAP_STATS = ("fwd_speed_m_s", "foot_sideways_speed_m_s", "com_lateral_amp_m", "com_sideways_speed_m_s")
+
+
+def compare_mocap(plant, config: str, mocap, mocap_t0_s: float | None) -> dict:
+    """The replay's body path against a motion-capture trial of the same walk.
+
+    The replay's poses over the trial's time span (firmware time mocap_t0_s + the trial's
+    times) become virtual markers (pengu_sim.mocap_export.markers_from_qpos) analysed exactly
+    like the trial (pengu.analysis.trial.analyze_trial): forward speed, sideways foot speed,
+    lateral COM sway and sideways COM speed from both. The COM paths are compared on the
+    floor after aligning their first points and headings (the replay starts from a settled
+    neutral pose, not from the trial's place): RMS and final distance."""
+    from pengu.analysis.io import MocapTrial, read_mocap
+    from pengu.analysis.trial import analyze_trial
+    from pengu_sim.mocap_export import markers_from_qpos
+
+    trial = mocap if isinstance(mocap, MocapTrial) else read_mocap(mocap)
+    name = trial.source or "trial"
+    if mocap_t0_s is None:
+        if "fw_t0_s" not in trial.meta:
+            raise InvalidValue(f"--mocap {name}: the firmware time of its first frame is unknown: give "
+                               "--mocap-t0 (the two clocks synchronised by the lab) or a PENGU:FW_T0_S parameter")
+        mocap_t0_s = float(trial.meta["fw_t0_s"])
+    t_fw = plant.fw_t0_s + np.asarray(plant.poses_t)
+    want = mocap_t0_s + trial.t_s
+    if want[0] < t_fw[0] - 1e-9 or want[-1] > t_fw[-1] + 1e-9:
+        raise InvalidValue(f"--mocap {name}: its frames span firmware time {want[0]:.2f}-{want[-1]:.2f} s, the log "
+                           f"{t_fw[0]:.2f}-{t_fw[-1]:.2f} s: the trial must lie inside the log")
+    k = np.clip(np.round((want - t_fw[0]) / (t_fw[1] - t_fw[0])).astype(int), 0, len(t_fw) - 1)
+    qpos = np.asarray(plant.poses)[k]
+    labels, xyz, com, _ = markers_from_qpos(plant.model, config, qpos)
+    sim_trial = MocapTrial(trial.t_s.copy(), labels, xyz, "replay", {"config": config})
+    res_t = analyze_trial(trial, None, None, config=config)
+    res_s = analyze_trial(sim_trial, None, None, config=config)
+
+    def aligned(c, h):
+        c = c[:, :2] - c[0, :2]
+        a = -math.atan2(h[0, 1], h[0, 0])
+        rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+        return c @ rot.T
+    err = np.linalg.norm(aligned(res_s.com, res_s.heading_xy) - aligned(res_t.com, res_t.heading_xy), axis=1)
+    out = {"trial": name, "t0_s": float(mocap_t0_s), "frames": int(len(trial.t_s)),
+           "duration_s": float(trial.t_s[-1] - trial.t_s[0]),
+           "com_path_rms_err_m": float(np.sqrt(np.mean(err ** 2))), "com_path_final_err_m": float(err[-1])}
+    for key in MOCAP_STATS:
+        a, b = float(getattr(res_t, key)), float(getattr(res_s, key))
+        out[key] = {"trial": a, "replay": b, "ratio": b / a if a else float("nan")}
+    return out
 
 
 def plot(report: dict, out) -> None:

@@ -45,7 +45,7 @@ class ServoPlant:
 
     def __init__(self, params: ServoParams | None = None, *, config: str = "C6", mu: float = 0.1,
                  fixed_base: bool = True, seed: int = 0, ideal_imu: bool = False,
-                 initial_pos_rad=None, control_rate_hz: float = 100.0):
+                 initial_pos_rad=None, control_rate_hz: float = 100.0, record_poses: bool = False):
         from pengu_sim.sensors import SensorNoise, SimRobot
 
         model = build_servo_model(config, mu, fixed_base=fixed_base)
@@ -67,6 +67,11 @@ class ServoPlant:
         self._goal_t = [-1.0]
         self._goals = [hold]
         self._readings = self.sim.read_sensors()
+        #: with record_poses: (plant time [s] after each tick, qpos) — the body's path, for the
+        #: virtual markers a replay compares with a motion-capture trial (pengu_sim.mocap_export)
+        self.record_poses = record_poses
+        self.poses_t: list[float] = []
+        self.poses: list[np.ndarray] = []
 
     def step(self, goal_rad, torque_on, dt_s: float) -> None:
         from pengu_sim.sitl.mujoco_plant import apply_commands
@@ -96,6 +101,9 @@ class ServoPlant:
         sim._tick += 1
         self._t += dt_s
         self._readings = sim.read_sensors()
+        if self.record_poses:
+            self.poses_t.append(self._t)
+            self.poses.append(self.data.qpos.copy())
 
     def sensors(self) -> dict:
         r = self._readings
