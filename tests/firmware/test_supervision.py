@@ -404,3 +404,65 @@ def test_a_missed_reply_is_charged_what_the_board_waits():
     b.cycle(1)
     # + 2 ms waited, - its status packet (32 bytes at 1 Mbps + 20 us Return Delay) no longer sent
     assert b.m.last_cycle_bus_s - normal == pytest.approx(2.0e-3 - 0.34e-3, abs=0.05e-3)
+
+
+# ---------------------------------------------------------------- unusable servos get nothing
+
+def _sync_write_ids(packets: list[bytes], addr: int, value: int | None = None) -> set[int]:
+    """Ids that a SYNC WRITE at addr (with that first data byte, when given) reaches."""
+    import struct
+
+    ids = set()
+    for p in packets:
+        if len(p) > 12 and p[7] == 0x83 and struct.unpack_from("<H", p, 8)[0] == addr:
+            length = struct.unpack_from("<H", p, 10)[0]
+            body = p[12:-2]
+            for k in range(0, len(body) - length, length + 1):
+                if value is None or body[k + 1] == value:
+                    ids.add(body[k])
+    return ids
+
+
+def test_a_servo_not_configured_again_after_a_reboot_never_gets_torque_or_goals():
+    """clear_fault reboots a servo in shutdown; until the scan has configured it again it is not
+    usable. A stand in that window used to turn its torque on and send it goals for up to 5
+    ticks (until the missed reads made it a servo error): now the stand is a servo error in its
+    own tick, and no torque-on or goal reaches the servo."""
+    b = Board()
+    b.stand()
+    b.chain.set_hardware_error(3, 0x20)
+    b.cycle(5)
+    assert b.m.state == FAULT
+    s = b.send("clear_fault")
+    b.cycle(1)
+    assert b.reply(s)[0] == "ack" and not b.m.servo_report["usable_mask"] & 0b100
+    s = b.send("stand")
+    reached_on, reached_goal = set(), set()
+    for _ in range(6):
+        b.cycle(1)
+        reached_on |= _sync_write_ids(b.packets, TORQUE, 1)
+        reached_goal |= _sync_write_ids(b.packets, GOAL)
+    assert 3 not in reached_on and 3 not in reached_goal, (reached_on, reached_goal)
+    assert b.m.state == FAULT and b.m.fault_flags & F_SERVO and b.m.torque_mask == 0
+    assert not b.chain.servo(3).torque
+
+
+def test_a_stand_right_after_a_new_id_map_waits_for_nobody_and_drives_nobody():
+    """A new id map (set_calibration) makes every servo unknown until the scan, one servo per
+    0.1 s, has configured it again. A stand in that window used to send torque-on and goals to
+    all five unconfigured servos for 5 ticks; now it is a servo error in its own tick."""
+    b = Board()
+    s = b.send("set_calibration", servo_ids=[1, 2, 3, 4, 5], zero_offset_rad=[0.0] * 5, direction=[1] * 5)
+    b.cycle(1)
+    assert b.reply(s)[0] == "ack"
+    b.cycle(1)
+    assert b.m.servo_report["usable_mask"] != 0x1F
+    s = b.send("stand")
+    reached = set()
+    for _ in range(6):
+        b.cycle(1)
+        reached |= _sync_write_ids(b.packets, TORQUE, 1) | _sync_write_ids(b.packets, GOAL)
+    assert b.reply(s)[0] == "ack" and b.m.state == FAULT and b.m.fault_flags & F_SERVO
+    unusable = {i + 1 for i in range(5) if not b.m.servo_report["usable_mask"] >> i & 1}
+    assert unusable and not reached & unusable, (reached, unusable)
+    assert not any(b.chain.servo(i).torque for i in range(1, 6))

@@ -13,6 +13,7 @@ namespace pengu {
 // gains) are generated from protocol/robot.toml into robot_gen.h.
 // Control rate: protocol/robot.toml [control] says why 100 Hz.
 constexpr float kControlPeriodS = 1.0f / static_cast<float>(kControlRateHz);
+constexpr uint8_t kAllJoints = static_cast<uint8_t>((1u << kNumJoints) - 1u);  // a joint mask with every joint
 
 // Firmware-only constants.
 constexpr int kFallConfirmTicks = 3;        // consecutive ticks beyond the angle

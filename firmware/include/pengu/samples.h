@@ -22,6 +22,10 @@ struct ServoSample {
     uint8_t ok_mask;              // bit j: joint j's servo answered this tick
     uint8_t hw_error_mask;        // bit j: joint j's servo is shut down (or its bus watchdog tripped)
     uint8_t voltage_alert_mask;   // bit j: joint j's servo reports an input-voltage alert (a warning)
+    // bit j: the supervision does not drive joint j's servo (not found, not configured yet, or
+    // lost): it never gets torque-on or a goal, and torque on with it is a servo error at once.
+    // 0 where nothing supervises the bus (SITL: every servo is driven).
+    uint8_t unusable_mask;
 };
 
 // What info reports per servo (Joint order).

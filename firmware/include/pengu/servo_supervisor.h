@@ -31,7 +31,10 @@
 //   torque on is a servo error. Torque-on clears a trip and rewrites Profile
 //   Velocity (a trip zeroes it) before the goals, then turns torque on.
 // - Actuators: torque off first, as a sync write (no reply to wait for),
-//   repeated on the next cycles; goals as one sync write.
+//   repeated on the next cycles; goals as one sync write. Torque-on, Profile
+//   Velocity and goals go to usable servos only; read() reports the others in
+//   ServoSample::unusable_mask, which the Robot takes as a servo error in the
+//   same tick (torque on never waits kMissTicks for a servo that is not there).
 // Every call has a timeout budget (the constants below) and its return code
 // goes through the error policy (pengu/error_policy.h).
 #pragma once

@@ -174,7 +174,9 @@ void Robot::tick(uint32_t now_us, const ImuSample& imu, const ServoSample& servo
     in.time_ms = time_ms_;
     in.dt_s = dt;
     imu_.apply(imu, in.imu);
-    uint8_t hw = servo.hw_error_mask;
+    // A servo the supervision does not drive is a servo error at once (not after
+    // kServoMissTicks): torque on with it would leave that joint limp.
+    uint8_t hw = static_cast<uint8_t>(servo.hw_error_mask | servo.unusable_mask);
     for (int j = 0; j < kNumJoints; ++j) {
         const bool ok = (servo.ok_mask >> j) & 1u;
         if (ok) {

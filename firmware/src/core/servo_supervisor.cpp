@@ -211,6 +211,7 @@ void ServoSupervisor::read(hal::ServoBus& bus, ServoSample& out) {
     }
     out.hw_error_mask = 0;
     out.voltage_alert_mask = 0;
+    out.unusable_mask = static_cast<uint8_t>(~usable_mask() & kAllJoints);
     for (int j = 0; j < kNumJoints; ++j) {
         const Servo& s = servo_[j];
         if (s.hw_error & s.shutdown) out.hw_error_mask |= bit(j);  // in shutdown: torque off until REBOOT
@@ -287,8 +288,13 @@ void ServoSupervisor::sync_write4(hal::ServoBus& bus, uint8_t mask, uint16_t add
 
 void ServoSupervisor::actuate(hal::ServoBus& bus, uint8_t before, uint8_t after,
                               const float goal_servo_rad[kNumJoints], uint32_t profile_velocity) {
-    const uint8_t on = static_cast<uint8_t>(after & ~before);
     const uint8_t off = static_cast<uint8_t>(before & ~after);
+    // Torque-on, Profile Velocity and goals go to usable servos only: one not configured (or
+    // lost, or rebooted and not configured again) never gets them, whatever the tick asked
+    // (the Robot makes that a servo error in the same tick). Torque-off goes to every joint.
+    const uint8_t usable = usable_mask();
+    after = static_cast<uint8_t>(after & usable);
+    const uint8_t on = static_cast<uint8_t>(after & ~before);
     // 1. Torque off, first and short: one sync write (no reply to wait for),
     //    sent again on the next cycles in case a packet was lost.
     if (off) {
