@@ -218,6 +218,12 @@ void bind_core(nb::module_& m) {
     m.attr("CONTROL_RATE_HZ") = kControlRateHz;
     m.attr("NUM_JOINTS") = kNumJoints;
     {
+        nb::list w;  // the control-table items the host may write through the robot (xm430::kWritable)
+        for (const xm430::WritableItem& it : xm430::kWritable)
+            w.append(nb::make_tuple(it.addr, it.size, it.min, it.max, it.required, it.allowed));
+        m.attr("SERVO_WRITABLE") = nb::tuple(w);
+    }
+    {
         nb::list names, lo, hi;
         for (int j = 0; j < kNumJoints; ++j) {
             names.append(kJointNames[j]);
@@ -450,7 +456,8 @@ void bind_core(nb::module_& m) {
         .def("tick",
              [](PyRobot& p, double t_s, std::vector<float> quat, std::vector<float> gyro, std::vector<float> servo_rad,
                 std::vector<float> current, std::vector<float> temperature, float bus_voltage_v, uint8_t ok_mask,
-                uint8_t hw_error_mask, bool imu_ok, uint8_t voltage_alert_mask) {
+                uint8_t hw_error_mask, bool imu_ok, uint8_t voltage_alert_mask, std::vector<float> velocity,
+                std::vector<float> servo_voltage) {
                  if (quat.size() != 4 || gyro.size() != 3 || servo_rad.size() != kNumJoints)
                      throw std::invalid_argument("tick: quat[4], gyro[3], servo_rad[5]");
                  ImuSample imu{};
@@ -462,6 +469,8 @@ void bind_core(nb::module_& m) {
                      sv.angle_rad[j] = servo_rad[j];
                      sv.current_a[j] = j < static_cast<int>(current.size()) ? current[j] : 0.0f;
                      sv.temperature_c[j] = j < static_cast<int>(temperature.size()) ? temperature[j] : 0.0f;
+                     sv.velocity_rad_s[j] = j < static_cast<int>(velocity.size()) ? velocity[j] : 0.0f;
+                     sv.voltage_v[j] = j < static_cast<int>(servo_voltage.size()) ? servo_voltage[j] : 0.0f;
                  }
                  sv.bus_voltage_v = bus_voltage_v;
                  sv.ok_mask = ok_mask;
@@ -473,7 +482,29 @@ void bind_core(nb::module_& m) {
              },
              "t_s"_a, "quat"_a, "gyro"_a, "servo_rad"_a, "current_a"_a = std::vector<float>(),
              "temperature_c"_a = std::vector<float>(), "bus_voltage_v"_a = 7.4f, "ok_mask"_a = 0x1F,
-             "hw_error_mask"_a = 0, "imu_ok"_a = true, "voltage_alert_mask"_a = 0)
+             "hw_error_mask"_a = 0, "imu_ok"_a = true, "voltage_alert_mask"_a = 0,
+             "velocity_rad_s"_a = std::vector<float>(), "servo_voltage_v"_a = std::vector<float>())
+        .def_prop_ro("servo_request", [](const PyRobot& p) -> nb::object {
+            ServoRequest q{};
+            if (!p.r.servo_request(&q)) return nb::none();
+            nb::dict d;
+            d["seq"] = q.seq;
+            d["msg_id"] = q.msg_id;
+            d["write"] = q.msg_id == kMsgServoWrite;
+            d["joint"] = q.joint;
+            d["servo_id"] = q.servo_id;
+            d["addr"] = q.addr;
+            d["size"] = q.size;
+            d["value"] = q.value;
+            return d;
+        }, "The servo_read / servo_write the last tick accepted, waiting to run on the servo bus (None when none).")
+        .def("servo_request_done",
+             [](PyRobot& p, uint8_t result, uint8_t servo_error, uint32_t value) {
+                 p.r.servo_request_done(ServoAccessResult{result, servo_error, value});
+             },
+             "result"_a, "servo_error"_a = 0, "value"_a = 0,
+             "Answer the waiting servo request (enum ServoResult); sends its servo_reg frame.")
+        .def_prop_ro("telemetry_profile", [](const PyRobot& p) { return p.r.telemetry_profile(); })
         .def_prop_ro("goals", [](const PyRobot& p) {
             return to_numpy(std::vector<float>(p.r.goal_servo_rad(), p.r.goal_servo_rad() + kNumJoints));
         }, "Servo goals of the last tick (rad, servo side).")

@@ -254,7 +254,7 @@ nb::dict servo_report(const PyMainLoop& m) {
     d["bus_errors"] = r.bus_errors;
     const ErrorLog& e = m.loop.servos().errors();
     static const char* names[] = {"ping", "configure", "torque_off", "torque_on", "sync_read", "read",
-                                  "write_goals", "reboot"};
+                                  "write_goals", "reboot", "host_access"};
     nb::dict by_op;
     for (int i = 0; i < static_cast<int>(BusOp::kCount); ++i) by_op[names[i]] = e.count[i];
     d["errors"] = by_op;

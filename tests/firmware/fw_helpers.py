@@ -20,7 +20,8 @@ IDLE, STANDING, WALKING, STOPPING, FAULT = range(5)
 F_WATCHDOG, F_FALL, F_ESTOP, F_SERVO, F_IMU, F_LOWBAT, F_OVERTEMP, F_SERVO_VOLTAGE, F_IMU_SIGN = (1 << i for i in range(9))
 MSG = dict(hello=0, info=1, ack=2, nack=3, set_gait=4, start=5, stop=6, estop=7, heartbeat=8,
            set_telemetry_rate=9, stand=10, relax=11, clear_fault=12, set_limits=13, set_calibration=14,
-           telemetry=15, event=16, set_imu_mount=17)
+           telemetry=15, event=16, set_imu_mount=17, servo_read=18, servo_write=19, servo_reg=20,
+           set_telemetry_profile=21, telemetry_sysid=22)
 TORSO, HIP_L, HIP_R, LEG_L, LEG_R = range(5)
 RATE = shim.CONTROL_RATE_HZ
 DT = 1.0 / RATE

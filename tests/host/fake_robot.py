@@ -68,7 +68,7 @@ class FakeRobot:
     def _answer(self, frame, msg) -> None:
         name = type(msg).NAME
         if isinstance(msg, g.Hello):
-            self._send(g.Info(protocol_version=1, schema_hash=self.schema_hash, fw_version=(0, 1, 0),
+            self._send(g.Info(protocol_version=codec.PROTOCOL_VERSION, schema_hash=self.schema_hash, fw_version=(0, 1, 0),
                               board=g.Board.HOST_SITL, state=self.state, servo_ids=(1, 2, 3, 4, 5),
                               servos_found=0b11011, imu_ok=1, imu_calibration=(3, 3, 2, 0),
                               bus_voltage_v=7.4, control_rate_hz=100))

@@ -22,7 +22,11 @@
 namespace pengu {
 
 // What failed (the index of ErrorLog::count).
-enum class BusOp : uint8_t { kPing, kConfigure, kTorqueOff, kTorqueOn, kSyncRead, kRead, kWriteGoals, kReboot, kCount };
+enum class BusOp : uint8_t {
+    kPing, kConfigure, kTorqueOff, kTorqueOn, kSyncRead, kRead, kWriteGoals, kReboot,
+    kHostAccess,  // a host's servo_read / servo_write
+    kCount
+};
 
 struct ErrorLog {
     uint16_t count[static_cast<int>(BusOp::kCount)] = {};

@@ -8,7 +8,8 @@
 //   host bytes in (up to kMaxRxChunks reads, all parsed at once: no output holds up an estop); one sync read
 //   (+ fallback reads); the IMU; the tick; torque off first, goals, torque on;
 //   clear_fault -> reboot servos in shutdown; with torque off: look for a
-//   missing servo (one per kScanPeriodTicks) and retry a missing IMU; one
+//   missing servo (one per kScanPeriodTicks) and retry a missing IMU; a host's
+//   servo register access (servo_read / servo_write, torque off only); one
 //   servo's watchdog / hardware-error check; host bytes out.
 #pragma once
 #include <cstddef>

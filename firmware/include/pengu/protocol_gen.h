@@ -14,12 +14,12 @@
 namespace pengu {
 namespace proto {
 
-constexpr uint32_t kSchemaHash = 0x05531E5Eu;  // first 4 bytes (LE) of SHA-256 of the canonical schema
-constexpr uint16_t kProtocolVersion = 1;
+constexpr uint32_t kSchemaHash = 0x34493A66u;  // first 4 bytes (LE) of SHA-256 of the canonical schema
+constexpr uint16_t kProtocolVersion = 2;
 constexpr size_t kMaxPayload = 200;  // bytes of message fields
 constexpr size_t kHeaderSize = 3;  // msg_id u8 + seq u16
 constexpr size_t kCrcSize = 2;
-constexpr size_t kMessageCount = 18;
+constexpr size_t kMessageCount = 23;
 constexpr size_t kLargestMessage = 127;  // bytes
 
 // ---------------------------------------------------------------- enums
@@ -278,6 +278,62 @@ inline const char* to_string(ServoWatchdog v) {
     return "?";
 }
 
+// How a servo register access (servo_read, servo_write) went on the robot's servo bus. TIMEOUT: no status packet (the servo is missing, off, or at another baud rate). BAD_REPLY: a reply with a bad CRC, length or id. TX_FAILED: the instruction could not be sent. REFUSED: the servo answered with an error (servo_error holds its error byte). TORQUE_ON: the write was not sent: the servo's Torque Enable (64) reads 1.
+enum class ServoResult : uint8_t {
+    kOk = 0,  // OK
+    kTimeout = 1,  // TIMEOUT
+    kBadReply = 2,  // BAD_REPLY
+    kTxFailed = 3,  // TX_FAILED
+    kRefused = 4,  // REFUSED
+    kTorqueOn = 5,  // TORQUE_ON
+};
+constexpr size_t kServoResultCount = 6;
+inline bool is_valid(ServoResult v) {
+    switch (v) {
+        case ServoResult::kOk:
+        case ServoResult::kTimeout:
+        case ServoResult::kBadReply:
+        case ServoResult::kTxFailed:
+        case ServoResult::kRefused:
+        case ServoResult::kTorqueOn:
+            return true;
+    }
+    return false;
+}
+inline const char* to_string(ServoResult v) {
+    switch (v) {
+        case ServoResult::kOk: return "OK";
+        case ServoResult::kTimeout: return "TIMEOUT";
+        case ServoResult::kBadReply: return "BAD_REPLY";
+        case ServoResult::kTxFailed: return "TX_FAILED";
+        case ServoResult::kRefused: return "REFUSED";
+        case ServoResult::kTorqueOn: return "TORQUE_ON";
+    }
+    return "?";
+}
+
+// What the firmware sends at the telemetry rate. DEFAULT: the telemetry frame. SYSID: the telemetry frame and, right after it, a telemetry_sysid frame of the same tick (what system identification needs besides).
+enum class TelemetryProfile : uint8_t {
+    kDefault = 0,  // DEFAULT
+    kSysid = 1,  // SYSID
+};
+constexpr size_t kTelemetryProfileCount = 2;
+inline bool is_valid(TelemetryProfile v) {
+    switch (v) {
+        case TelemetryProfile::kDefault:
+        case TelemetryProfile::kSysid:
+            return true;
+    }
+    return false;
+}
+inline const char* to_string(TelemetryProfile v) {
+    switch (v) {
+        case TelemetryProfile::kDefault: return "DEFAULT";
+        case TelemetryProfile::kSysid: return "SYSID";
+    }
+    return "?";
+}
+
 // ---------------------------------------------------------------- bitfields
 
 // Fault flags (telemetry.fault_flags, event.fault_flags). SERVO_VOLTAGE (a warning, not latched): a servo reports an input-voltage alert (XM430-W350 rated 10-14.8 V). IMU_SIGN (not latched, cleared by relax): the stand check found the IMU roll not following the torso servo; start is refused.
@@ -334,12 +390,12 @@ inline int validate(const Hello&, float& bad_value) {
     return -1;
 }
 
-// info (id 1, robot_to_host, 92 bytes): Answer to hello: who the firmware is and what it found at boot.
+// info (id 1, robot_to_host, 96 bytes): Answer to hello: who the firmware is and what it found at boot.
 struct Info {
     static constexpr uint8_t kId = 1;
-    static constexpr size_t kSize = 92;
+    static constexpr size_t kSize = 96;
     static constexpr const char* kName = "info";
-    static constexpr size_t kFieldCount = 18;
+    static constexpr size_t kFieldCount = 19;
     static constexpr uint8_t kFieldProtocolVersion = 0;  // index in validate() / nack.field
     static constexpr uint8_t kFieldSchemaHash = 1;  // index in validate() / nack.field
     static constexpr uint8_t kFieldFwVersion = 2;  // index in validate() / nack.field
@@ -358,6 +414,7 @@ struct Info {
     static constexpr uint8_t kFieldServoWatchdog = 15;  // index in validate() / nack.field
     static constexpr uint8_t kFieldBusErrors = 16;  // index in validate() / nack.field
     static constexpr uint8_t kFieldImuRetries = 17;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldTxOverflows = 18;  // index in validate() / nack.field
     static constexpr size_t kFwVersionCount = 3;
     static constexpr size_t kServoIdsCount = 5;
     static constexpr uint8_t kServosFoundMin = 0;
@@ -390,6 +447,7 @@ struct Info {
     ServoWatchdog servo_watchdog[5]{};  // Bus Watchdog state per servo
     uint16_t bus_errors{};  // Servo bus calls that failed (timeout, bad reply) since boot
     uint16_t imu_retries{};  // Times the firmware tried to start a missing IMU again since boot
+    uint32_t tx_overflows{};  // Frames to the host the firmware dropped since boot because its output buffer was full (a host that does not read; telemetry is dropped first)
 };
 template <class F> inline void for_each_field(const Info& m, F&& f) {
     f("protocol_version", m.protocol_version);
@@ -410,6 +468,7 @@ template <class F> inline void for_each_field(const Info& m, F&& f) {
     f("servo_watchdog", m.servo_watchdog);
     f("bus_errors", m.bus_errors);
     f("imu_retries", m.imu_retries);
+    f("tx_overflows", m.tx_overflows);
 }
 template <class F> inline void for_each_field(Info& m, F&& f) {
     f("protocol_version", m.protocol_version);
@@ -430,6 +489,7 @@ template <class F> inline void for_each_field(Info& m, F&& f) {
     f("servo_watchdog", m.servo_watchdog);
     f("bus_errors", m.bus_errors);
     f("imu_retries", m.imu_retries);
+    f("tx_overflows", m.tx_overflows);
 }
 inline size_t encode(const Info& m, uint8_t* out) {
     uint8_t* p = out;
@@ -451,6 +511,7 @@ inline size_t encode(const Info& m, uint8_t* out) {
     for (size_t i = 0; i < 5; ++i) wire::put_u8(p, static_cast<uint8_t>(m.servo_watchdog[i]));
     wire::put_u16(p, m.bus_errors);
     wire::put_u16(p, m.imu_retries);
+    wire::put_u32(p, m.tx_overflows);
     return Info::kSize;
 }
 inline bool decode(const uint8_t* p, size_t n, Info& out) {
@@ -473,6 +534,7 @@ inline bool decode(const uint8_t* p, size_t n, Info& out) {
     for (size_t i = 0; i < 5; ++i) out.servo_watchdog[i] = static_cast<ServoWatchdog>(wire::get_u8(p));
     out.bus_errors = wire::get_u16(p);
     out.imu_retries = wire::get_u16(p);
+    out.tx_overflows = wire::get_u32(p);
     return true;
 }
 // Index of the first field out of range (or NaN where a range is given), -1 if all are valid.
@@ -1050,6 +1112,334 @@ inline int validate(const SetImuMount& m, float& bad_value) {
     return -1;
 }
 
+// set_telemetry_profile (id 21, host_to_robot, 1 bytes): What the firmware sends at the telemetry rate (enum TelemetryProfile). Accepted in any state; back to DEFAULT at boot.
+struct SetTelemetryProfile {
+    static constexpr uint8_t kId = 21;
+    static constexpr size_t kSize = 1;
+    static constexpr const char* kName = "set_telemetry_profile";
+    static constexpr size_t kFieldCount = 1;
+    static constexpr uint8_t kFieldProfile = 0;  // index in validate() / nack.field
+    TelemetryProfile profile{};
+};
+template <class F> inline void for_each_field(const SetTelemetryProfile& m, F&& f) {
+    f("profile", m.profile);
+}
+template <class F> inline void for_each_field(SetTelemetryProfile& m, F&& f) {
+    f("profile", m.profile);
+}
+inline size_t encode(const SetTelemetryProfile& m, uint8_t* out) {
+    uint8_t* p = out;
+    wire::put_u8(p, static_cast<uint8_t>(m.profile));
+    return SetTelemetryProfile::kSize;
+}
+inline bool decode(const uint8_t* p, size_t n, SetTelemetryProfile& out) {
+    if (n != SetTelemetryProfile::kSize) return false;
+    out.profile = static_cast<TelemetryProfile>(wire::get_u8(p));
+    return true;
+}
+// Index of the first field out of range (or NaN where a range is given), -1 if all are valid.
+inline int validate(const SetTelemetryProfile& m) {
+    if (!is_valid(m.profile)) return 0;
+    return -1;
+}
+// The same, and the offending element's value as a float for nack.value (NaN if none).
+inline int validate(const SetTelemetryProfile& m, float& bad_value) {
+    bad_value = std::numeric_limits<float>::quiet_NaN();
+    if (!is_valid(m.profile)) { bad_value = static_cast<float>(static_cast<uint8_t>(m.profile)); return 0; }
+    return -1;
+}
+
+// servo_read (id 18, host_to_robot, 4 bytes): Read size bytes at addr of the control table of joint's servo (the id of the firmware's id map) over the robot's servo bus. Accepted only with torque off (IDLE or FAULT); size 1, 2 or 4 and addr + size <= 147. The ack comes in the tick that takes it, then a servo_reg frame with the result.
+struct ServoRead {
+    static constexpr uint8_t kId = 18;
+    static constexpr size_t kSize = 4;
+    static constexpr const char* kName = "servo_read";
+    static constexpr size_t kFieldCount = 3;
+    static constexpr uint8_t kFieldJoint = 0;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldAddr = 1;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldSize = 2;  // index in validate() / nack.field
+    static constexpr uint16_t kAddrMin = 0;
+    static constexpr uint16_t kAddrMax = 146;
+    static constexpr uint8_t kSizeMin = 1;
+    static constexpr uint8_t kSizeMax = 4;
+    Joint joint{};
+    uint16_t addr{};  // [0, 146]: Control-table address (XM430-W350: 0-146)
+    uint8_t size{};  // [1, 4]: Bytes: 1, 2 or 4
+};
+template <class F> inline void for_each_field(const ServoRead& m, F&& f) {
+    f("joint", m.joint);
+    f("addr", m.addr);
+    f("size", m.size);
+}
+template <class F> inline void for_each_field(ServoRead& m, F&& f) {
+    f("joint", m.joint);
+    f("addr", m.addr);
+    f("size", m.size);
+}
+inline size_t encode(const ServoRead& m, uint8_t* out) {
+    uint8_t* p = out;
+    wire::put_u8(p, static_cast<uint8_t>(m.joint));
+    wire::put_u16(p, m.addr);
+    wire::put_u8(p, m.size);
+    return ServoRead::kSize;
+}
+inline bool decode(const uint8_t* p, size_t n, ServoRead& out) {
+    if (n != ServoRead::kSize) return false;
+    out.joint = static_cast<Joint>(wire::get_u8(p));
+    out.addr = wire::get_u16(p);
+    out.size = wire::get_u8(p);
+    return true;
+}
+// Index of the first field out of range (or NaN where a range is given), -1 if all are valid.
+inline int validate(const ServoRead& m) {
+    if (!is_valid(m.joint)) return 0;
+    if (m.addr > ServoRead::kAddrMax) return 1;
+    if (m.size < ServoRead::kSizeMin || m.size > ServoRead::kSizeMax) return 2;
+    return -1;
+}
+// The same, and the offending element's value as a float for nack.value (NaN if none).
+inline int validate(const ServoRead& m, float& bad_value) {
+    bad_value = std::numeric_limits<float>::quiet_NaN();
+    if (!is_valid(m.joint)) { bad_value = static_cast<float>(static_cast<uint8_t>(m.joint)); return 0; }
+    if (m.addr > ServoRead::kAddrMax) { bad_value = static_cast<float>(m.addr); return 1; }
+    if (m.size < ServoRead::kSizeMin || m.size > ServoRead::kSizeMax) { bad_value = static_cast<float>(m.size); return 2; }
+    return -1;
+}
+
+// servo_write (id 19, host_to_robot, 8 bytes): Write value to one control-table item of joint's servo, then read it back (servo_reg). Accepted only with torque off (IDLE or FAULT), and only for the items the preflight check fixes with a value that meets the firmware's needs (nack OUT_OF_RANGE naming addr or value otherwise): Return Delay Time (9) 10, Drive Mode (10) 0, Operating Mode (11) 3, Temperature Limit (31) 72-80, Max Voltage Limit (32) 148-160, Min Voltage Limit (34) 95-100, Velocity Limit (44) 258-1023, Max Position Limit (48) 4095, Min Position Limit (52) 0, Shutdown (63) with bits 2, 4, 5 set and bit 0 clear. The firmware reads Torque Enable (64) first and does not write while it is 1; the servo is configured again afterwards.
+struct ServoWrite {
+    static constexpr uint8_t kId = 19;
+    static constexpr size_t kSize = 8;
+    static constexpr const char* kName = "servo_write";
+    static constexpr size_t kFieldCount = 4;
+    static constexpr uint8_t kFieldJoint = 0;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldAddr = 1;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldSize = 2;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldValue = 3;  // index in validate() / nack.field
+    static constexpr uint16_t kAddrMin = 0;
+    static constexpr uint16_t kAddrMax = 146;
+    static constexpr uint8_t kSizeMin = 1;
+    static constexpr uint8_t kSizeMax = 4;
+    Joint joint{};
+    uint16_t addr{};  // [0, 146]: Control-table address
+    uint8_t size{};  // [1, 4]: Bytes: the item's size (1, 2 or 4)
+    uint32_t value{};  // Raw register value (little-endian on the servo bus)
+};
+template <class F> inline void for_each_field(const ServoWrite& m, F&& f) {
+    f("joint", m.joint);
+    f("addr", m.addr);
+    f("size", m.size);
+    f("value", m.value);
+}
+template <class F> inline void for_each_field(ServoWrite& m, F&& f) {
+    f("joint", m.joint);
+    f("addr", m.addr);
+    f("size", m.size);
+    f("value", m.value);
+}
+inline size_t encode(const ServoWrite& m, uint8_t* out) {
+    uint8_t* p = out;
+    wire::put_u8(p, static_cast<uint8_t>(m.joint));
+    wire::put_u16(p, m.addr);
+    wire::put_u8(p, m.size);
+    wire::put_u32(p, m.value);
+    return ServoWrite::kSize;
+}
+inline bool decode(const uint8_t* p, size_t n, ServoWrite& out) {
+    if (n != ServoWrite::kSize) return false;
+    out.joint = static_cast<Joint>(wire::get_u8(p));
+    out.addr = wire::get_u16(p);
+    out.size = wire::get_u8(p);
+    out.value = wire::get_u32(p);
+    return true;
+}
+// Index of the first field out of range (or NaN where a range is given), -1 if all are valid.
+inline int validate(const ServoWrite& m) {
+    if (!is_valid(m.joint)) return 0;
+    if (m.addr > ServoWrite::kAddrMax) return 1;
+    if (m.size < ServoWrite::kSizeMin || m.size > ServoWrite::kSizeMax) return 2;
+    return -1;
+}
+// The same, and the offending element's value as a float for nack.value (NaN if none).
+inline int validate(const ServoWrite& m, float& bad_value) {
+    bad_value = std::numeric_limits<float>::quiet_NaN();
+    if (!is_valid(m.joint)) { bad_value = static_cast<float>(static_cast<uint8_t>(m.joint)); return 0; }
+    if (m.addr > ServoWrite::kAddrMax) { bad_value = static_cast<float>(m.addr); return 1; }
+    if (m.size < ServoWrite::kSizeMin || m.size > ServoWrite::kSizeMax) { bad_value = static_cast<float>(m.size); return 2; }
+    return -1;
+}
+
+// servo_reg (id 20, robot_to_host, 14 bytes): The result of a servo_read or servo_write, sent in the tick that ran it (after its ack).
+struct ServoReg {
+    static constexpr uint8_t kId = 20;
+    static constexpr size_t kSize = 14;
+    static constexpr const char* kName = "servo_reg";
+    static constexpr size_t kFieldCount = 9;
+    static constexpr uint8_t kFieldRequestSeq = 0;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldMsgId = 1;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldJoint = 2;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldServoId = 3;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldAddr = 4;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldSize = 5;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldResult = 6;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldServoError = 7;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldValue = 8;  // index in validate() / nack.field
+    uint16_t request_seq{};  // Sequence number of the servo_read / servo_write frame
+    uint8_t msg_id{};  // 18 servo_read, 19 servo_write
+    Joint joint{};
+    uint8_t servo_id{};  // The Dynamixel id it went to (the firmware's id map)
+    uint16_t addr{};
+    uint8_t size{};
+    ServoResult result{};
+    uint8_t servo_error{};  // The status packet's error byte (bit 7: hardware error alert; 0 when none came)
+    uint32_t value{};  // The raw value read (for a write: read back after it); 0 unless result is OK
+};
+template <class F> inline void for_each_field(const ServoReg& m, F&& f) {
+    f("request_seq", m.request_seq);
+    f("msg_id", m.msg_id);
+    f("joint", m.joint);
+    f("servo_id", m.servo_id);
+    f("addr", m.addr);
+    f("size", m.size);
+    f("result", m.result);
+    f("servo_error", m.servo_error);
+    f("value", m.value);
+}
+template <class F> inline void for_each_field(ServoReg& m, F&& f) {
+    f("request_seq", m.request_seq);
+    f("msg_id", m.msg_id);
+    f("joint", m.joint);
+    f("servo_id", m.servo_id);
+    f("addr", m.addr);
+    f("size", m.size);
+    f("result", m.result);
+    f("servo_error", m.servo_error);
+    f("value", m.value);
+}
+inline size_t encode(const ServoReg& m, uint8_t* out) {
+    uint8_t* p = out;
+    wire::put_u16(p, m.request_seq);
+    wire::put_u8(p, m.msg_id);
+    wire::put_u8(p, static_cast<uint8_t>(m.joint));
+    wire::put_u8(p, m.servo_id);
+    wire::put_u16(p, m.addr);
+    wire::put_u8(p, m.size);
+    wire::put_u8(p, static_cast<uint8_t>(m.result));
+    wire::put_u8(p, m.servo_error);
+    wire::put_u32(p, m.value);
+    return ServoReg::kSize;
+}
+inline bool decode(const uint8_t* p, size_t n, ServoReg& out) {
+    if (n != ServoReg::kSize) return false;
+    out.request_seq = wire::get_u16(p);
+    out.msg_id = wire::get_u8(p);
+    out.joint = static_cast<Joint>(wire::get_u8(p));
+    out.servo_id = wire::get_u8(p);
+    out.addr = wire::get_u16(p);
+    out.size = wire::get_u8(p);
+    out.result = static_cast<ServoResult>(wire::get_u8(p));
+    out.servo_error = wire::get_u8(p);
+    out.value = wire::get_u32(p);
+    return true;
+}
+// Index of the first field out of range (or NaN where a range is given), -1 if all are valid.
+inline int validate(const ServoReg& m) {
+    if (!is_valid(m.joint)) return 2;
+    if (!is_valid(m.result)) return 6;
+    return -1;
+}
+// The same, and the offending element's value as a float for nack.value (NaN if none).
+inline int validate(const ServoReg& m, float& bad_value) {
+    bad_value = std::numeric_limits<float>::quiet_NaN();
+    if (!is_valid(m.joint)) { bad_value = static_cast<float>(static_cast<uint8_t>(m.joint)); return 2; }
+    if (!is_valid(m.result)) { bad_value = static_cast<float>(static_cast<uint8_t>(m.result)); return 6; }
+    return -1;
+}
+
+// telemetry_sysid (id 22, robot_to_host, 94 bytes): Profile SYSID: sent right after the telemetry frame of the same tick (same time_ms), with what identification needs besides.
+struct TelemetrySysid {
+    static constexpr uint8_t kId = 22;
+    static constexpr size_t kSize = 94;
+    static constexpr const char* kName = "telemetry_sysid";
+    static constexpr size_t kFieldCount = 9;
+    static constexpr uint8_t kFieldTimeMs = 0;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldTick = 1;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldTickUs = 2;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldServoGoalRad = 3;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldVelRadS = 4;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldServoVoltageV = 5;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldServoTemperatureC = 6;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldTorqueMask = 7;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldOkMask = 8;  // index in validate() / nack.field
+    static constexpr size_t kServoGoalRadCount = 5;
+    static constexpr size_t kVelRadSCount = 5;
+    static constexpr size_t kServoVoltageVCount = 5;
+    static constexpr size_t kServoTemperatureCCount = 5;
+    uint32_t time_ms{};  // ms: Firmware time since boot (the telemetry frame's)
+    uint32_t tick{};  // Control ticks since boot
+    uint32_t tick_us{};  // us: The board's microsecond clock at the tick (wraps after 2^32 us)
+    float servo_goal_rad[5]{};  // rad: Goal Position as written to each servo this tick: after the joint clamps, the velocity limit and the calibration (servo side, 0 = tick 2048; Joint order); NaN where none was written (torque off)
+    float vel_rad_s[5]{};  // rad/s: Present Velocity (joint side, Joint order)
+    float servo_voltage_v[5]{};  // V: Present Input Voltage per servo (0 = unknown)
+    float servo_temperature_c[5]{};  // degC: Present Temperature per servo (0 = unknown)
+    uint8_t torque_mask{};  // Bit j: joint j's torque on after this tick
+    uint8_t ok_mask{};  // Bit j: joint j's servo answered this tick (else its values are the last read)
+};
+template <class F> inline void for_each_field(const TelemetrySysid& m, F&& f) {
+    f("time_ms", m.time_ms);
+    f("tick", m.tick);
+    f("tick_us", m.tick_us);
+    f("servo_goal_rad", m.servo_goal_rad);
+    f("vel_rad_s", m.vel_rad_s);
+    f("servo_voltage_v", m.servo_voltage_v);
+    f("servo_temperature_c", m.servo_temperature_c);
+    f("torque_mask", m.torque_mask);
+    f("ok_mask", m.ok_mask);
+}
+template <class F> inline void for_each_field(TelemetrySysid& m, F&& f) {
+    f("time_ms", m.time_ms);
+    f("tick", m.tick);
+    f("tick_us", m.tick_us);
+    f("servo_goal_rad", m.servo_goal_rad);
+    f("vel_rad_s", m.vel_rad_s);
+    f("servo_voltage_v", m.servo_voltage_v);
+    f("servo_temperature_c", m.servo_temperature_c);
+    f("torque_mask", m.torque_mask);
+    f("ok_mask", m.ok_mask);
+}
+inline size_t encode(const TelemetrySysid& m, uint8_t* out) {
+    uint8_t* p = out;
+    wire::put_u32(p, m.time_ms);
+    wire::put_u32(p, m.tick);
+    wire::put_u32(p, m.tick_us);
+    for (size_t i = 0; i < 5; ++i) wire::put_f32(p, m.servo_goal_rad[i]);
+    for (size_t i = 0; i < 5; ++i) wire::put_f32(p, m.vel_rad_s[i]);
+    for (size_t i = 0; i < 5; ++i) wire::put_f32(p, m.servo_voltage_v[i]);
+    for (size_t i = 0; i < 5; ++i) wire::put_f32(p, m.servo_temperature_c[i]);
+    wire::put_u8(p, m.torque_mask);
+    wire::put_u8(p, m.ok_mask);
+    return TelemetrySysid::kSize;
+}
+inline bool decode(const uint8_t* p, size_t n, TelemetrySysid& out) {
+    if (n != TelemetrySysid::kSize) return false;
+    out.time_ms = wire::get_u32(p);
+    out.tick = wire::get_u32(p);
+    out.tick_us = wire::get_u32(p);
+    for (size_t i = 0; i < 5; ++i) out.servo_goal_rad[i] = wire::get_f32(p);
+    for (size_t i = 0; i < 5; ++i) out.vel_rad_s[i] = wire::get_f32(p);
+    for (size_t i = 0; i < 5; ++i) out.servo_voltage_v[i] = wire::get_f32(p);
+    for (size_t i = 0; i < 5; ++i) out.servo_temperature_c[i] = wire::get_f32(p);
+    out.torque_mask = wire::get_u8(p);
+    out.ok_mask = wire::get_u8(p);
+    return true;
+}
+// Index of the first field out of range (or NaN where a range is given), -1 if all are valid.
+inline int validate(const TelemetrySysid&) { return -1; }
+inline int validate(const TelemetrySysid&, float& bad_value) {
+    bad_value = std::numeric_limits<float>::quiet_NaN();
+    return -1;
+}
+
 // telemetry (id 15, robot_to_host, 127 bytes): One control tick's state, at the telemetry rate.
 struct Telemetry {
     static constexpr uint8_t kId = 15;
@@ -1284,6 +1674,11 @@ inline int payload_size(uint8_t id) {
         case SetLimits::kId: return static_cast<int>(SetLimits::kSize);
         case SetCalibration::kId: return static_cast<int>(SetCalibration::kSize);
         case SetImuMount::kId: return static_cast<int>(SetImuMount::kSize);
+        case SetTelemetryProfile::kId: return static_cast<int>(SetTelemetryProfile::kSize);
+        case ServoRead::kId: return static_cast<int>(ServoRead::kSize);
+        case ServoWrite::kId: return static_cast<int>(ServoWrite::kSize);
+        case ServoReg::kId: return static_cast<int>(ServoReg::kSize);
+        case TelemetrySysid::kId: return static_cast<int>(TelemetrySysid::kSize);
         case Telemetry::kId: return static_cast<int>(Telemetry::kSize);
         case Event::kId: return static_cast<int>(Event::kSize);
         default: return -1;
@@ -1309,6 +1704,11 @@ inline const char* message_name(uint8_t id) {
         case SetLimits::kId: return SetLimits::kName;
         case SetCalibration::kId: return SetCalibration::kName;
         case SetImuMount::kId: return SetImuMount::kName;
+        case SetTelemetryProfile::kId: return SetTelemetryProfile::kName;
+        case ServoRead::kId: return ServoRead::kName;
+        case ServoWrite::kId: return ServoWrite::kName;
+        case ServoReg::kId: return ServoReg::kName;
+        case TelemetrySysid::kId: return TelemetrySysid::kName;
         case Telemetry::kId: return Telemetry::kName;
         case Event::kId: return Event::kName;
         default: return nullptr;
@@ -1424,6 +1824,36 @@ inline bool visit(uint8_t id, const uint8_t* p, size_t n, Visitor&& v) {
             v(msg);
             return true;
         }
+        case SetTelemetryProfile::kId: {
+            SetTelemetryProfile msg;
+            if (!decode(p, n, msg)) return false;
+            v(msg);
+            return true;
+        }
+        case ServoRead::kId: {
+            ServoRead msg;
+            if (!decode(p, n, msg)) return false;
+            v(msg);
+            return true;
+        }
+        case ServoWrite::kId: {
+            ServoWrite msg;
+            if (!decode(p, n, msg)) return false;
+            v(msg);
+            return true;
+        }
+        case ServoReg::kId: {
+            ServoReg msg;
+            if (!decode(p, n, msg)) return false;
+            v(msg);
+            return true;
+        }
+        case TelemetrySysid::kId: {
+            TelemetrySysid msg;
+            if (!decode(p, n, msg)) return false;
+            v(msg);
+            return true;
+        }
         case Telemetry::kId: {
             Telemetry msg;
             if (!decode(p, n, msg)) return false;
@@ -1522,6 +1952,31 @@ inline bool visit_type(uint8_t id, F&& f) {
         }
         case SetImuMount::kId: {
             SetImuMount msg;
+            f(msg);
+            return true;
+        }
+        case SetTelemetryProfile::kId: {
+            SetTelemetryProfile msg;
+            f(msg);
+            return true;
+        }
+        case ServoRead::kId: {
+            ServoRead msg;
+            f(msg);
+            return true;
+        }
+        case ServoWrite::kId: {
+            ServoWrite msg;
+            f(msg);
+            return true;
+        }
+        case ServoReg::kId: {
+            ServoReg msg;
+            f(msg);
+            return true;
+        }
+        case TelemetrySysid::kId: {
+            TelemetrySysid msg;
             f(msg);
             return true;
         }

@@ -88,6 +88,19 @@ public:
 
     void note_overrun() { ++loop_overruns_; }
 
+    // A servo_read / servo_write the last tick acked, waiting for whoever owns
+    // the servo bus to run it (torque off: the main loop's supervise(), SITL's
+    // robot): true and *q filled while one waits. servo_request_done() sends
+    // its servo_reg frame; a request is never left unanswered (one with torque
+    // on is answered TORQUE_ON without touching the bus).
+    bool servo_request(ServoRequest* q) const {
+        if (!servo_req_pending_) return false;
+        *q = servo_req_;
+        return true;
+    }
+    void servo_request_done(const ServoAccessResult& r);
+    uint8_t telemetry_profile() const { return telem_profile_; }
+
     bool connected() const { return connected_; }
     const Calibration& calibration() const { return calib_; }
     uint32_t calibration_generation() const { return calib_gen_; }
@@ -108,6 +121,9 @@ public:
     void on_message(uint16_t seq, const proto::SetCalibration& m);
     void on_message(uint16_t seq, const proto::SetImuMount& m);
     void on_message(uint16_t seq, const proto::SetTelemetryRate& m);
+    void on_message(uint16_t seq, const proto::SetTelemetryProfile& m);
+    void on_message(uint16_t seq, const proto::ServoRead& m);
+    void on_message(uint16_t seq, const proto::ServoWrite& m);
     void on_message(uint16_t seq, const proto::Estop&);
     void on_message(uint16_t seq, const proto::Start&) { enqueue(seq, kMsgStart); }
     void on_message(uint16_t seq, const proto::Stop&) { enqueue(seq, kMsgStop); }
@@ -126,6 +142,8 @@ private:
         Calibration calib;       // kMsgSetCalibration
         ImuMount mount;          // kMsgSetImuMount
         uint16_t telemetry_hz;   // kMsgSetTelemetryRate
+        uint8_t telemetry_profile;  // kMsgSetTelemetryProfile
+        ServoRequest servo;      // kMsgServoRead, kMsgServoWrite
     };
     // The largest frame one received frame can cause at once (info), and
     // what one tick may send: replies to every queued command and estop,
@@ -134,7 +152,9 @@ private:
     static constexpr size_t kRxReserve =
         link::cobs_max_encoded(proto::kHeaderSize + proto::Info::kSize + proto::kCrcSize) + 1 +
         (kMaxQueued + kMaxEstops + kMaxEventsPerTick + 2) * kMaxReplyFrame +
-        link::cobs_max_encoded(proto::kHeaderSize + proto::Telemetry::kSize + proto::kCrcSize) + 1;
+        link::cobs_max_encoded(proto::kHeaderSize + proto::Telemetry::kSize + proto::kCrcSize) + 1 +
+        link::cobs_max_encoded(proto::kHeaderSize + proto::TelemetrySysid::kSize + proto::kCrcSize) + 1 +
+        link::cobs_max_encoded(proto::kHeaderSize + proto::ServoReg::kSize + proto::kCrcSize) + 1;
     static_assert(kRxReserve < kTxCapacity, "the tx buffer must hold a tick's replies");
 
     void on_frame(const link::Frame& f);
@@ -150,6 +170,8 @@ private:
     void send_reply(const Reply& r);
     void send_nack(uint16_t seq, uint8_t msg_id, uint8_t reason, uint8_t field, float value = NAN_F);
     void send_telemetry();
+    void send_telemetry_sysid();
+    Reply accept_servo_request(const Queued& q);
 
     static constexpr float NAN_F = __builtin_nanf("");
 
@@ -188,6 +210,14 @@ private:
     bool link_rx_ = false;
     bool boot_reported_ = false;
     uint16_t telem_div_ = 0;  // 0 = off
+    uint8_t telem_profile_ = 0;  // enum TelemetryProfile
+    ServoRequest servo_req_ = {};
+    bool servo_req_pending_ = false;
+    // The tick's servo readings the sysid frame reports (servo side as read).
+    float vel_servo_rad_s_[kNumJoints] = {};
+    float servo_voltage_v_[kNumJoints] = {};
+    float servo_temperature_c_[kNumJoints] = {};
+    uint8_t servo_ok_mask_ = 0;
     uint32_t tick_count_ = 0;
     bool have_time_ = false;
     uint32_t last_us_ = 0;

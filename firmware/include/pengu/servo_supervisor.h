@@ -77,6 +77,8 @@ public:
                  const float goal_servo_rad[kNumJoints], uint32_t profile_velocity);
     // clear_fault: REBOOT every servo in shutdown; the scan configures it again.
     uint8_t reboot_shutdown(hal::ServoBus& bus);
+    // A host's servo_read / servo_write (torque off only; see servo_supervisor.cpp).
+    void access(hal::ServoBus& bus, const ServoRequest& q, ServoAccessResult& r);
 
     uint8_t usable_mask() const;
     // What configure read from a servo (0 before): Firmware Version, Velocity Limit, Shutdown.

@@ -77,6 +77,11 @@ constexpr uint8_t kMsgSetCalibration = 14;
 constexpr uint8_t kMsgTelemetry = 15;
 constexpr uint8_t kMsgEvent = 16;
 constexpr uint8_t kMsgSetImuMount = 17;
+constexpr uint8_t kMsgServoRead = 18;
+constexpr uint8_t kMsgServoWrite = 19;
+constexpr uint8_t kMsgServoReg = 20;
+constexpr uint8_t kMsgSetTelemetryProfile = 21;
+constexpr uint8_t kMsgTelemetrySysid = 22;
 
 // Field indices (schema order) used in OUT_OF_RANGE nacks.
 namespace field {

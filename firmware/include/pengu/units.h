@@ -12,7 +12,8 @@ constexpr int32_t kMaxTick = 4095;                 // position mode range 0..409
 constexpr float kRadPerTick = 6.28318530717959f / 4096.0f;
 constexpr float kAmpPerCurrentUnit = 0.00269f;     // Present Current: 2.69 mA/unit
 constexpr float kVoltPerVoltageUnit = 0.1f;        // Present Input Voltage: 0.1 V/unit
-constexpr float kRpmPerVelocityUnit = 0.229f;      // Profile Velocity: 0.229 rev/min/unit
+constexpr float kRpmPerVelocityUnit = 0.229f;      // Profile / Present Velocity: 0.229 rev/min/unit
+constexpr float kRadSPerVelocityUnit = kRpmPerVelocityUnit * 6.28318530717959f / 60.0f;
 
 // Servo angle (0 rad at tick 2048) to the nearest Goal Position tick, clamped
 // to the position-mode range.
@@ -27,6 +28,7 @@ constexpr float ticks_to_rad(int32_t ticks) {
 }
 constexpr float current_to_amp(int16_t raw) { return static_cast<float>(raw) * kAmpPerCurrentUnit; }
 constexpr float voltage_to_volt(uint16_t raw) { return static_cast<float>(raw) * kVoltPerVoltageUnit; }
+constexpr float velocity_to_rad_s(int32_t raw) { return static_cast<float>(raw) * kRadSPerVelocityUnit; }
 // rad/s to Profile Velocity units (rounded, at least 1: 0 would mean "unlimited").
 constexpr uint32_t rad_s_to_profile_velocity(float rad_s) {
     const float rpm = rad_s * 60.0f / 6.28318530717959f;

@@ -72,6 +72,17 @@ void MainLoop::supervise(uint8_t torque_after) {
             hal_.watchdog.feed();
         }
     }
+    // A host's servo register access (the tick acked it in IDLE or FAULT): run with
+    // torque off, else answered TORQUE_ON without touching the bus.
+    ServoRequest q;
+    if (robot_.servo_request(&q)) {
+        ServoAccessResult res{};
+        if (torque_after == 0)
+            servos_.access(hal_.bus, q, res);
+        else
+            res.result = kServoResultTorqueOn;
+        robot_.servo_request_done(res);
+    }
     servos_.check_one(hal_.bus);
 }
 

@@ -59,7 +59,11 @@ static_assert(kMsgHello == proto::Hello::kId && kMsgInfo == proto::Info::kId && 
                   kMsgStand == proto::Stand::kId && kMsgRelax == proto::Relax::kId &&
                   kMsgClearFault == proto::ClearFault::kId && kMsgSetLimits == proto::SetLimits::kId &&
                   kMsgSetCalibration == proto::SetCalibration::kId && kMsgTelemetry == proto::Telemetry::kId &&
-                  kMsgEvent == proto::Event::kId && kMsgSetImuMount == proto::SetImuMount::kId,
+                  kMsgEvent == proto::Event::kId && kMsgSetImuMount == proto::SetImuMount::kId &&
+                  kMsgServoRead == proto::ServoRead::kId && kMsgServoWrite == proto::ServoWrite::kId &&
+                  kMsgServoReg == proto::ServoReg::kId &&
+                  kMsgSetTelemetryProfile == proto::SetTelemetryProfile::kId &&
+                  kMsgTelemetrySysid == proto::TelemetrySysid::kId,
               "message ids");
 static_assert(field::kGaitGait == proto::SetGait::kFieldGait && field::kGaitFreq == proto::SetGait::kFieldFreqHz &&
                   field::kGaitHipPhase == proto::SetGait::kFieldHipPhaseRad &&
@@ -82,6 +86,13 @@ static_assert(field::kMountAxis == proto::SetImuMount::kFieldAxis &&
                   field::kMountSign == proto::SetImuMount::kFieldSign,
               "set_imu_mount fields");
 static_assert(kNumJoints == static_cast<int>(proto::kJointCount), "joints");
+static_assert(kServoResultOk == static_cast<uint8_t>(proto::ServoResult::kOk) &&
+                  kServoResultTimeout == static_cast<uint8_t>(proto::ServoResult::kTimeout) &&
+                  kServoResultBadReply == static_cast<uint8_t>(proto::ServoResult::kBadReply) &&
+                  kServoResultTxFailed == static_cast<uint8_t>(proto::ServoResult::kTxFailed) &&
+                  kServoResultRefused == static_cast<uint8_t>(proto::ServoResult::kRefused) &&
+                  kServoResultTorqueOn == static_cast<uint8_t>(proto::ServoResult::kTorqueOn),
+              "enum ServoResult");
 
 Robot::Robot(uint8_t board) : board_(board) {}
 
@@ -150,11 +161,29 @@ void Robot::run_link_commands(Reply* early, uint8_t* n_early, Command* cmds, uin
             early[(*n_early)++] = apply_calibration(q);
         } else if (q.cmd.msg_id == kMsgSetImuMount) {
             early[(*n_early)++] = apply_imu_mount(q);
+        } else if (q.cmd.msg_id == kMsgSetTelemetryProfile) {
+            telem_profile_ = q.telemetry_profile;
+            early[(*n_early)++] = Reply{q.cmd.seq, kMsgSetTelemetryProfile, kNackNone, kNoField, NAN_F};
+        } else if (q.cmd.msg_id == kMsgServoRead || q.cmd.msg_id == kMsgServoWrite) {
+            early[(*n_early)++] = accept_servo_request(q);
         } else {
             cmds[(*n_cmds)++] = q.cmd;
         }
     }
     n_queued_ = 0;
+}
+
+// Servo register access only with torque off (IDLE, FAULT: the bus belongs to the
+// control loop otherwise), one at a time; the tick's owner of the bus runs it.
+Reply Robot::accept_servo_request(const Queued& q) {
+    const uint8_t st = ctrl_.state();
+    if (st != kStateIdle && st != kStateFault)
+        return Reply{q.cmd.seq, q.cmd.msg_id, kNackBadState, kNoField, static_cast<float>(st)};
+    if (servo_req_pending_) return Reply{q.cmd.seq, q.cmd.msg_id, kNackBusy, kNoField, NAN_F};
+    servo_req_ = q.servo;
+    servo_req_.servo_id = calib_.servo_ids[q.servo.joint];
+    servo_req_pending_ = true;
+    return Reply{q.cmd.seq, q.cmd.msg_id, kNackNone, kNoField, NAN_F};
 }
 
 void Robot::tick(uint32_t now_us, const ImuSample& imu, const ServoSample& servo) {
@@ -190,7 +219,13 @@ void Robot::tick(uint32_t now_us, const ImuSample& imu, const ServoSample& servo
         in.joints.pos_rad[j] = d * (last_servo_rad_[j] - calib_.zero_offset_rad[j]);
         in.joints.current_a[j] = d * servo.current_a[j];
         in.joints.temperature_c[j] = servo.temperature_c[j];
+        if (ok) {
+            vel_servo_rad_s_[j] = servo.velocity_rad_s[j];
+            servo_voltage_v_[j] = servo.voltage_v[j];
+            servo_temperature_c_[j] = servo.temperature_c[j];
+        }
     }
+    servo_ok_mask_ = servo.ok_mask;
     in.joints.bus_voltage_v = servo.bus_voltage_v;
     in.joints.hw_error_mask = hw;
     in.joints.voltage_alert_mask = servo.voltage_alert_mask;

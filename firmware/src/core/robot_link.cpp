@@ -57,6 +57,7 @@ void Robot::send_info() {
     }
     m.bus_errors = r.bus_errors;
     m.imu_retries = imu_retries_;
+    m.tx_overflows = tx_overflows_;
     send(m);
 }
 
@@ -93,7 +94,7 @@ void Robot::send_event(const Event& e) {
 }
 
 void Robot::send_telemetry() {
-    if (kTxCapacity - tx_len_ < kRxReserve) {
+    if (kTxCapacity - tx_len_ < kRxReserve) {  // the reserve holds the sysid frame too
         ++tx_overflows_;  // a host that does not read: telemetry waits for nobody
         return;
     }
@@ -120,6 +121,42 @@ void Robot::send_telemetry() {
     m.vel_clip_count = s.vel_clip_count;
     const uint32_t e = rx_.counters().rx_errors();
     m.rx_errors = static_cast<uint16_t>(e > 0xFFFFu ? 0xFFFFu : e);
+    send(m);
+    if (telem_profile_ == static_cast<uint8_t>(proto::TelemetryProfile::kSysid)) send_telemetry_sysid();
+}
+
+// Profile SYSID: right after the telemetry frame of the same tick (the room for
+// both was checked there), what identification needs besides.
+void Robot::send_telemetry_sysid() {
+    proto::TelemetrySysid m;
+    m.time_ms = out_.snapshot.time_ms;
+    m.tick = tick_count_;
+    m.tick_us = last_us_;
+    for (int j = 0; j < kNumJoints; ++j) {
+        const bool on = (out_.torque_mask >> j) & 1u;
+        m.servo_goal_rad[j] = on ? goal_servo_rad_[j] : NAN_F;
+        m.vel_rad_s[j] = static_cast<float>(calib_.direction[j]) * vel_servo_rad_s_[j];
+        m.servo_voltage_v[j] = servo_voltage_v_[j];
+        m.servo_temperature_c[j] = servo_temperature_c_[j];
+    }
+    m.torque_mask = out_.torque_mask;
+    m.ok_mask = servo_ok_mask_;
+    send(m);
+}
+
+void Robot::servo_request_done(const ServoAccessResult& r) {
+    if (!servo_req_pending_) return;
+    servo_req_pending_ = false;
+    proto::ServoReg m;
+    m.request_seq = servo_req_.seq;
+    m.msg_id = servo_req_.msg_id;
+    m.joint = static_cast<proto::Joint>(servo_req_.joint);
+    m.servo_id = servo_req_.servo_id;
+    m.addr = servo_req_.addr;
+    m.size = servo_req_.size;
+    m.result = static_cast<proto::ServoResult>(r.result <= kServoResultTorqueOn ? r.result : kServoResultRefused);
+    m.servo_error = r.servo_error;
+    m.value = r.result == kServoResultOk ? r.value : 0;
     send(m);
 }
 
@@ -221,6 +258,29 @@ void Robot::on_message(uint16_t seq, const proto::SetTelemetryRate& m) {
     if (proto::validate(m) >= 0)
         return send_nack(seq, proto::SetTelemetryRate::kId, kNackOutOfRange, 0, static_cast<float>(m.rate_hz));
     if (Queued* q = enqueue(seq, kMsgSetTelemetryRate)) q->telemetry_hz = m.rate_hz;
+}
+
+void Robot::on_message(uint16_t seq, const proto::SetTelemetryProfile& m) {
+    if (proto::validate(m) >= 0)
+        return send_nack(seq, proto::SetTelemetryProfile::kId, kNackOutOfRange, 0, static_cast<float>(m.profile));
+    if (Queued* q = enqueue(seq, kMsgSetTelemetryProfile)) q->telemetry_profile = static_cast<uint8_t>(m.profile);
+}
+
+// Servo register access: the fields, and for a write the item and its value
+// against xm430::kWritable, are checked here (pengu/wire.h), so an unsafe write
+// never reaches the queue; the state when the tick takes it (accept_servo_request).
+void Robot::on_message(uint16_t seq, const proto::ServoRead& m) {
+    ServoRequest req{};
+    const Refusal r = servo_read_from_wire(seq, m, &req);
+    if (r.reason != kNackNone) return send_nack(seq, proto::ServoRead::kId, r.reason, r.field, r.value);
+    if (Queued* q = enqueue(seq, kMsgServoRead)) q->servo = req;
+}
+
+void Robot::on_message(uint16_t seq, const proto::ServoWrite& m) {
+    ServoRequest req{};
+    const Refusal r = servo_write_from_wire(seq, m, &req);
+    if (r.reason != kNackNone) return send_nack(seq, proto::ServoWrite::kId, r.reason, r.field, r.value);
+    if (Queued* q = enqueue(seq, kMsgServoWrite)) q->servo = req;
 }
 
 void Robot::on_message(uint16_t seq, const proto::SetCalibration& m) {

@@ -1,5 +1,6 @@
 #include "pengu/servo_supervisor.h"
 
+#include "pengu/types.h"
 #include "pengu/units.h"
 #include "pengu/xm430.h"
 
@@ -153,8 +154,10 @@ void ServoSupervisor::decode(Servo& s, int j, const uint8_t* b, uint8_t status_e
     out.ok_mask |= bit(j);
     out.angle_rad[j] = units::ticks_to_rad(le32(b + xm430::kOffPosition));
     out.current_a[j] = units::current_to_amp(static_cast<int16_t>(le16(b + xm430::kOffCurrent)));
+    out.velocity_rad_s[j] = units::velocity_to_rad_s(le32(b + xm430::kOffVelocity));
     s.voltage_v = units::voltage_to_volt(le16(b + xm430::kOffVoltage));
     s.temperature_c = static_cast<float>(b[xm430::kOffTemperature]);
+    out.voltage_v[j] = s.voltage_v;
     out.temperature_c[j] = s.temperature_c;
     if (out.bus_voltage_v == 0.0f) out.bus_voltage_v = s.voltage_v;
     if (status_error & xm430::kStatusAlert) {
@@ -351,6 +354,52 @@ uint8_t ServoSupervisor::reboot_shutdown(hal::ServoBus& bus) {
         }
     }
     return rebooted;
+}
+
+// A host's register access, with torque off (the main loop's supervise()). The
+// Robot has checked the item and the value (xm430::kWritable); here the servo's
+// own Torque Enable is read first and a write is not sent while it is 1. A
+// written servo is configured again by the scan: its EEPROM may now differ from
+// what configure read (Velocity Limit, Shutdown).
+void ServoSupervisor::access(hal::ServoBus& bus, const ServoRequest& q, ServoAccessResult& r) {
+    static_assert(static_cast<uint8_t>(hal::Status::kTimeout) == kServoResultTimeout &&
+                      static_cast<uint8_t>(hal::Status::kBadReply) == kServoResultBadReply &&
+                      static_cast<uint8_t>(hal::Status::kTxFailed) == kServoResultTxFailed &&
+                      static_cast<uint8_t>(hal::Status::kRefused) == kServoResultRefused,
+                  "enum ServoResult follows hal::Status");
+    r = ServoAccessResult{};
+    if (q.joint >= kNumJoints || (q.size != 1 && q.size != 2 && q.size != 4) || q.addr + q.size > xm430::kTableSize) {
+        r.result = kServoResultRefused;
+        return;
+    }
+    Servo& s = servo_[q.joint];
+    uint8_t data[4] = {};
+    hal::Status st = hal::Status::kOk;
+    if (q.msg_id == kMsgServoWrite) {
+        const xm430::WritableItem* it = xm430::writable_item(q.addr);
+        if (it == nullptr || it->size != q.size || !xm430::write_value_ok(*it, q.value)) {
+            r.result = kServoResultRefused;  // the Robot refused it already: never sent
+            return;
+        }
+        uint8_t torque = 0;
+        st = bus.read(s.id, xm430::kAddrTorqueEnable, 1, &torque, &r.servo_error, kWriteTimeoutUs);
+        if (st == hal::Status::kOk && torque != 0) {
+            r.result = kServoResultTorqueOn;
+            return;
+        }
+        if (st == hal::Status::kOk) {
+            put32(data, static_cast<int32_t>(q.value));
+            st = bus.write(s.id, q.addr, q.size, data, kWriteTimeoutUs);
+            if (s.usable) lost(s);
+        }
+    }
+    if (st == hal::Status::kOk) {
+        data[0] = data[1] = data[2] = data[3] = 0;
+        st = bus.read(s.id, q.addr, q.size, data, &r.servo_error, kWriteTimeoutUs);
+    }
+    errors_.check(st, BusOp::kHostAccess, s.id);
+    r.result = static_cast<uint8_t>(st);
+    if (st == hal::Status::kOk) r.value = static_cast<uint32_t>(le32(data));
 }
 
 void ServoSupervisor::report(ServoReport& r) const {

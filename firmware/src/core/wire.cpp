@@ -1,5 +1,7 @@
 #include "pengu/wire.h"
 
+#include "pengu/xm430.h"
+
 namespace pengu {
 
 namespace {
@@ -93,6 +95,46 @@ proto::SetLimits limits_to_wire(const Limits& l) {
     m.watchdog_s = l.watchdog_s;
     m.fall_angle_rad = l.fall_angle_rad;
     return m;
+}
+
+namespace {
+// What a servo_read / servo_write may address (-1 ok, else the field at fault).
+template <class Msg>
+int servo_access_field(const Msg& m) {
+    const int bad = proto::validate(m);
+    if (bad >= 0) return bad;
+    if (m.size != 1 && m.size != 2 && m.size != 4) return Msg::kFieldSize;
+    if (m.addr + m.size > xm430::kTableSize) return Msg::kFieldAddr;
+    return -1;
+}
+}  // namespace
+
+Refusal servo_read_from_wire(uint16_t seq, const proto::ServoRead& m, ServoRequest* out) {
+    using R = proto::ServoRead;
+    const int bad = servo_access_field(m);
+    if (bad >= 0) {
+        const float v[3] = {static_cast<float>(static_cast<uint8_t>(m.joint)), static_cast<float>(m.addr),
+                            static_cast<float>(m.size)};
+        return out_of_range(bad, v[bad]);
+    }
+    *out = ServoRequest{seq, R::kId, static_cast<uint8_t>(m.joint), 0, m.addr, m.size, 0};
+    return kAccepted;
+}
+
+Refusal servo_write_from_wire(uint16_t seq, const proto::ServoWrite& m, ServoRequest* out) {
+    using W = proto::ServoWrite;
+    int bad = servo_access_field(m);
+    const xm430::WritableItem* it = bad < 0 ? xm430::writable_item(m.addr) : nullptr;
+    if (bad < 0 && it == nullptr) bad = W::kFieldAddr;  // not an item the host may write
+    if (bad < 0 && it->size != m.size) bad = W::kFieldSize;
+    if (bad < 0 && !xm430::write_value_ok(*it, m.value)) bad = W::kFieldValue;
+    if (bad >= 0) {
+        const float v[4] = {static_cast<float>(static_cast<uint8_t>(m.joint)), static_cast<float>(m.addr),
+                            static_cast<float>(m.size), static_cast<float>(m.value)};
+        return out_of_range(bad, v[bad]);
+    }
+    *out = ServoRequest{seq, W::kId, static_cast<uint8_t>(m.joint), 0, m.addr, m.size, m.value};
+    return kAccepted;
 }
 
 }  // namespace pengu

@@ -11,8 +11,8 @@ from enum import IntEnum, IntFlag
 
 from pengu.protocol.spec import FieldSpec, Message, MessageSpec
 
-SCHEMA_HASH = 0x05531E5E
-PROTOCOL_VERSION = 1
+SCHEMA_HASH = 0x34493A66
+PROTOCOL_VERSION = 2
 MAX_PAYLOAD = 200
 HANDSHAKE_IDS = frozenset({0, 1})
 HANDSHAKE_PREFIX_FORMAT = "<HI"  # protocol_version u16, schema_hash u32 (frozen)
@@ -100,6 +100,24 @@ class ServoWatchdog(IntEnum):
     TRIPPED = 3
 
 
+class ServoResult(IntEnum):
+    "How a servo register access (servo_read, servo_write) went on the robot's servo bus. TIMEOUT: no status packet (the servo is missing, off, or at another baud rate). BAD_REPLY: a reply with a bad CRC, length or id. TX_FAILED: the instruction could not be sent. REFUSED: the servo answered with an error (servo_error holds its error byte). TORQUE_ON: the write was not sent: the servo's Torque Enable (64) reads 1."
+
+    OK = 0
+    TIMEOUT = 1
+    BAD_REPLY = 2
+    TX_FAILED = 3
+    REFUSED = 4
+    TORQUE_ON = 5
+
+
+class TelemetryProfile(IntEnum):
+    "What the firmware sends at the telemetry rate. DEFAULT: the telemetry frame. SYSID: the telemetry frame and, right after it, a telemetry_sysid frame of the same tick (what system identification needs besides)."
+
+    DEFAULT = 0
+    SYSID = 1
+
+
 class Fault(IntFlag):
     "Fault flags (telemetry.fault_flags, event.fault_flags). SERVO_VOLTAGE (a warning, not latched): a servo reports an input-voltage alert (XM430-W350 rated 10-14.8 V). IMU_SIGN (not latched, cleared by relax): the stand check found the IMU roll not following the torso servo; start is refused."
 
@@ -132,7 +150,7 @@ class Info(Message):
 
     NAME = "info"
     ID = 1
-    SIZE = 92
+    SIZE = 96
 
     protocol_version: int = 0  # Firmware's [protocol].version
     schema_hash: int = 0  # Firmware's schema hash
@@ -152,6 +170,7 @@ class Info(Message):
     servo_watchdog: tuple[ServoWatchdog, ...] = (ServoWatchdog.UNKNOWN, ServoWatchdog.UNKNOWN, ServoWatchdog.UNKNOWN, ServoWatchdog.UNKNOWN, ServoWatchdog.UNKNOWN)  # Bus Watchdog state per servo
     bus_errors: int = 0  # Servo bus calls that failed (timeout, bad reply) since boot
     imu_retries: int = 0  # Times the firmware tried to start a missing IMU again since boot
+    tx_overflows: int = 0  # Frames to the host the firmware dropped since boot because its output buffer was full (a host that does not read; telemetry is dropped first)
 
 
 @dataclass(frozen=True)
@@ -313,6 +332,82 @@ class SetImuMount(Message):
 
 
 @dataclass(frozen=True)
+class SetTelemetryProfile(Message):
+    "set_telemetry_profile (id 21, host_to_robot): What the firmware sends at the telemetry rate (enum TelemetryProfile). Accepted in any state; back to DEFAULT at boot."
+
+    NAME = "set_telemetry_profile"
+    ID = 21
+    SIZE = 1
+
+    profile: TelemetryProfile = TelemetryProfile.DEFAULT
+
+
+@dataclass(frozen=True)
+class ServoRead(Message):
+    "servo_read (id 18, host_to_robot): Read size bytes at addr of the control table of joint's servo (the id of the firmware's id map) over the robot's servo bus. Accepted only with torque off (IDLE or FAULT); size 1, 2 or 4 and addr + size <= 147. The ack comes in the tick that takes it, then a servo_reg frame with the result."
+
+    NAME = "servo_read"
+    ID = 18
+    SIZE = 4
+
+    joint: Joint = Joint.TORSO_ROLL
+    addr: int = 0  # [0, 146]: Control-table address (XM430-W350: 0-146)
+    size: int = 0  # [1, 4]: Bytes: 1, 2 or 4
+
+
+@dataclass(frozen=True)
+class ServoWrite(Message):
+    "servo_write (id 19, host_to_robot): Write value to one control-table item of joint's servo, then read it back (servo_reg). Accepted only with torque off (IDLE or FAULT), and only for the items the preflight check fixes with a value that meets the firmware's needs (nack OUT_OF_RANGE naming addr or value otherwise): Return Delay Time (9) 10, Drive Mode (10) 0, Operating Mode (11) 3, Temperature Limit (31) 72-80, Max Voltage Limit (32) 148-160, Min Voltage Limit (34) 95-100, Velocity Limit (44) 258-1023, Max Position Limit (48) 4095, Min Position Limit (52) 0, Shutdown (63) with bits 2, 4, 5 set and bit 0 clear. The firmware reads Torque Enable (64) first and does not write while it is 1; the servo is configured again afterwards."
+
+    NAME = "servo_write"
+    ID = 19
+    SIZE = 8
+
+    joint: Joint = Joint.TORSO_ROLL
+    addr: int = 0  # [0, 146]: Control-table address
+    size: int = 0  # [1, 4]: Bytes: the item's size (1, 2 or 4)
+    value: int = 0  # Raw register value (little-endian on the servo bus)
+
+
+@dataclass(frozen=True)
+class ServoReg(Message):
+    "servo_reg (id 20, robot_to_host): The result of a servo_read or servo_write, sent in the tick that ran it (after its ack)."
+
+    NAME = "servo_reg"
+    ID = 20
+    SIZE = 14
+
+    request_seq: int = 0  # Sequence number of the servo_read / servo_write frame
+    msg_id: int = 0  # 18 servo_read, 19 servo_write
+    joint: Joint = Joint.TORSO_ROLL
+    servo_id: int = 0  # The Dynamixel id it went to (the firmware's id map)
+    addr: int = 0
+    size: int = 0
+    result: ServoResult = ServoResult.OK
+    servo_error: int = 0  # The status packet's error byte (bit 7: hardware error alert; 0 when none came)
+    value: int = 0  # The raw value read (for a write: read back after it); 0 unless result is OK
+
+
+@dataclass(frozen=True)
+class TelemetrySysid(Message):
+    "telemetry_sysid (id 22, robot_to_host): Profile SYSID: sent right after the telemetry frame of the same tick (same time_ms), with what identification needs besides."
+
+    NAME = "telemetry_sysid"
+    ID = 22
+    SIZE = 94
+
+    time_ms: int = 0  # ms: Firmware time since boot (the telemetry frame's)
+    tick: int = 0  # Control ticks since boot
+    tick_us: int = 0  # us: The board's microsecond clock at the tick (wraps after 2^32 us)
+    servo_goal_rad: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0, 0.0)  # rad: Goal Position as written to each servo this tick: after the joint clamps, the velocity limit and the calibration (servo side, 0 = tick 2048; Joint order); NaN where none was written (torque off)
+    vel_rad_s: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0, 0.0)  # rad/s: Present Velocity (joint side, Joint order)
+    servo_voltage_v: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0, 0.0)  # V: Present Input Voltage per servo (0 = unknown)
+    servo_temperature_c: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0, 0.0)  # degC: Present Temperature per servo (0 = unknown)
+    torque_mask: int = 0  # Bit j: joint j's torque on after this tick
+    ok_mask: int = 0  # Bit j: joint j's servo answered this tick (else its values are the last read)
+
+
+@dataclass(frozen=True)
 class Telemetry(Message):
     "telemetry (id 15, robot_to_host): One control tick's state, at the telemetry rate."
 
@@ -366,7 +461,7 @@ MESSAGES: tuple[MessageSpec, ...] = (
         ),
     ),
     MessageSpec(
-        id=1, name='info', cls=Info, format='<HI3BBB5BBB4BfH5H5f5f5B5BHH', size=92,
+        id=1, name='info', cls=Info, format='<HI3BBB5BBB4BfH5H5f5f5B5BHHI', size=96,
         direction='robot_to_host',
         doc="Answer to hello: who the firmware is and what it found at boot.",
         fields=(
@@ -388,6 +483,7 @@ MESSAGES: tuple[MessageSpec, ...] = (
             FieldSpec(15, 'servo_watchdog', 'ServoWatchdog', 'u8', 5, True, '', None, None, ServoWatchdog, "Bus Watchdog state per servo"),
             FieldSpec(16, 'bus_errors', 'u16', 'u16', 1, False, '', None, None, None, "Servo bus calls that failed (timeout, bad reply) since boot"),
             FieldSpec(17, 'imu_retries', 'u16', 'u16', 1, False, '', None, None, None, "Times the firmware tried to start a missing IMU again since boot"),
+            FieldSpec(18, 'tx_overflows', 'u32', 'u32', 1, False, '', None, None, None, "Frames to the host the firmware dropped since boot because its output buffer was full (a host that does not read; telemetry is dropped first)"),
         ),
     ),
     MessageSpec(
@@ -504,6 +600,67 @@ MESSAGES: tuple[MessageSpec, ...] = (
         fields=(
             FieldSpec(0, 'axis', 'u8', 'u8', 3, True, '', 0, 2, None, "IMU axis (0 x, 1 y, 2 z) of each torso axis"),
             FieldSpec(1, 'sign', 'i8', 'i8', 3, True, '', -1, 1, None, "+1 or -1 per torso axis"),
+        ),
+    ),
+    MessageSpec(
+        id=21, name='set_telemetry_profile', cls=SetTelemetryProfile, format='<B', size=1,
+        direction='host_to_robot',
+        doc="What the firmware sends at the telemetry rate (enum TelemetryProfile). Accepted in any state; back to DEFAULT at boot.",
+        fields=(
+            FieldSpec(0, 'profile', 'TelemetryProfile', 'u8', 1, False, '', None, None, TelemetryProfile, ""),
+        ),
+    ),
+    MessageSpec(
+        id=18, name='servo_read', cls=ServoRead, format='<BHB', size=4,
+        direction='host_to_robot',
+        doc="Read size bytes at addr of the control table of joint's servo (the id of the firmware's id map) over the robot's servo bus. Accepted only with torque off (IDLE or FAULT); size 1, 2 or 4 and addr + size <= 147. The ack comes in the tick that takes it, then a servo_reg frame with the result.",
+        fields=(
+            FieldSpec(0, 'joint', 'Joint', 'u8', 1, False, '', None, None, Joint, ""),
+            FieldSpec(1, 'addr', 'u16', 'u16', 1, False, '', 0, 146, None, "Control-table address (XM430-W350: 0-146)"),
+            FieldSpec(2, 'size', 'u8', 'u8', 1, False, '', 1, 4, None, "Bytes: 1, 2 or 4"),
+        ),
+    ),
+    MessageSpec(
+        id=19, name='servo_write', cls=ServoWrite, format='<BHBI', size=8,
+        direction='host_to_robot',
+        doc="Write value to one control-table item of joint's servo, then read it back (servo_reg). Accepted only with torque off (IDLE or FAULT), and only for the items the preflight check fixes with a value that meets the firmware's needs (nack OUT_OF_RANGE naming addr or value otherwise): Return Delay Time (9) 10, Drive Mode (10) 0, Operating Mode (11) 3, Temperature Limit (31) 72-80, Max Voltage Limit (32) 148-160, Min Voltage Limit (34) 95-100, Velocity Limit (44) 258-1023, Max Position Limit (48) 4095, Min Position Limit (52) 0, Shutdown (63) with bits 2, 4, 5 set and bit 0 clear. The firmware reads Torque Enable (64) first and does not write while it is 1; the servo is configured again afterwards.",
+        fields=(
+            FieldSpec(0, 'joint', 'Joint', 'u8', 1, False, '', None, None, Joint, ""),
+            FieldSpec(1, 'addr', 'u16', 'u16', 1, False, '', 0, 146, None, "Control-table address"),
+            FieldSpec(2, 'size', 'u8', 'u8', 1, False, '', 1, 4, None, "Bytes: the item's size (1, 2 or 4)"),
+            FieldSpec(3, 'value', 'u32', 'u32', 1, False, '', None, None, None, "Raw register value (little-endian on the servo bus)"),
+        ),
+    ),
+    MessageSpec(
+        id=20, name='servo_reg', cls=ServoReg, format='<HBBBHBBBI', size=14,
+        direction='robot_to_host',
+        doc="The result of a servo_read or servo_write, sent in the tick that ran it (after its ack).",
+        fields=(
+            FieldSpec(0, 'request_seq', 'u16', 'u16', 1, False, '', None, None, None, "Sequence number of the servo_read / servo_write frame"),
+            FieldSpec(1, 'msg_id', 'u8', 'u8', 1, False, '', None, None, None, "18 servo_read, 19 servo_write"),
+            FieldSpec(2, 'joint', 'Joint', 'u8', 1, False, '', None, None, Joint, ""),
+            FieldSpec(3, 'servo_id', 'u8', 'u8', 1, False, '', None, None, None, "The Dynamixel id it went to (the firmware's id map)"),
+            FieldSpec(4, 'addr', 'u16', 'u16', 1, False, '', None, None, None, ""),
+            FieldSpec(5, 'size', 'u8', 'u8', 1, False, '', None, None, None, ""),
+            FieldSpec(6, 'result', 'ServoResult', 'u8', 1, False, '', None, None, ServoResult, ""),
+            FieldSpec(7, 'servo_error', 'u8', 'u8', 1, False, '', None, None, None, "The status packet's error byte (bit 7: hardware error alert; 0 when none came)"),
+            FieldSpec(8, 'value', 'u32', 'u32', 1, False, '', None, None, None, "The raw value read (for a write: read back after it); 0 unless result is OK"),
+        ),
+    ),
+    MessageSpec(
+        id=22, name='telemetry_sysid', cls=TelemetrySysid, format='<III5f5f5f5fBB', size=94,
+        direction='robot_to_host',
+        doc="Profile SYSID: sent right after the telemetry frame of the same tick (same time_ms), with what identification needs besides.",
+        fields=(
+            FieldSpec(0, 'time_ms', 'u32', 'u32', 1, False, 'ms', None, None, None, "Firmware time since boot (the telemetry frame's)"),
+            FieldSpec(1, 'tick', 'u32', 'u32', 1, False, '', None, None, None, "Control ticks since boot"),
+            FieldSpec(2, 'tick_us', 'u32', 'u32', 1, False, 'us', None, None, None, "The board's microsecond clock at the tick (wraps after 2^32 us)"),
+            FieldSpec(3, 'servo_goal_rad', 'f32', 'f32', 5, True, 'rad', None, None, None, "Goal Position as written to each servo this tick: after the joint clamps, the velocity limit and the calibration (servo side, 0 = tick 2048; Joint order); NaN where none was written (torque off)"),
+            FieldSpec(4, 'vel_rad_s', 'f32', 'f32', 5, True, 'rad/s', None, None, None, "Present Velocity (joint side, Joint order)"),
+            FieldSpec(5, 'servo_voltage_v', 'f32', 'f32', 5, True, 'V', None, None, None, "Present Input Voltage per servo (0 = unknown)"),
+            FieldSpec(6, 'servo_temperature_c', 'f32', 'f32', 5, True, 'degC', None, None, None, "Present Temperature per servo (0 = unknown)"),
+            FieldSpec(7, 'torque_mask', 'u8', 'u8', 1, False, '', None, None, None, "Bit j: joint j's torque on after this tick"),
+            FieldSpec(8, 'ok_mask', 'u8', 'u8', 1, False, '', None, None, None, "Bit j: joint j's servo answered this tick (else its values are the last read)"),
         ),
     ),
     MessageSpec(

@@ -62,6 +62,6 @@ class MujocoPlant:
 
     def sensors(self) -> dict:
         r = self._readings
-        return {"quat": r.quat_wxyz, "gyro_rad_s": r.gyro_rad_s, "pos_rad": r.pos_rad,
+        return {"quat": r.quat_wxyz, "gyro_rad_s": r.gyro_rad_s, "pos_rad": r.pos_rad, "vel_rad_s": r.vel_rad_s,
                 "current_a": r.current_a, "bus_voltage_v": float(r.voltage_v),
                 "temperature_c": r.temperature_c}

@@ -41,7 +41,8 @@ class Plant(Protocol):
     def step(self, goal_rad: np.ndarray, torque_on: np.ndarray, dt_s: float) -> None: ...
 
     def sensors(self) -> dict[str, np.ndarray | float]:
-        """quat[4], gyro_rad_s[3], pos_rad[5], current_a[5], bus_voltage_v."""
+        """quat[4], gyro_rad_s[3], pos_rad[5], current_a[5], bus_voltage_v; optionally
+        vel_rad_s[5] (the servos' Present Velocity) and temperature_c[5]."""
         ...
 
 
@@ -72,7 +73,7 @@ class KinematicPlant:
         quat = np.array([math.cos(roll / 2), math.sin(roll / 2), 0.0, 0.0])
         gyro = np.array([self.vel[0], 0.0, 0.0])
         current = np.where(self.torque, IDLE_CURRENT_A + AMP_PER_RAD * np.abs(self.err), 0.0)
-        return {"quat": quat, "gyro_rad_s": gyro, "pos_rad": self.pos.copy(),
+        return {"quat": quat, "gyro_rad_s": gyro, "pos_rad": self.pos.copy(), "vel_rad_s": self.vel.copy(),
                 "current_a": current, "bus_voltage_v": BATTERY_V}
 
 

@@ -52,16 +52,29 @@ class Stats:
     started_wall: float = field(default_factory=time.monotonic)
 
 
+#: Present Velocity's unit (0.229 rev/min), in rad/s: SITL reports velocities as the XM430 does.
+VELOCITY_UNIT_RAD_S = 0.229 * 2 * np.pi / 60
+
+
 class ShimRobot:
-    """A thin adapter over ``pengu._shim.Robot`` (the only place that knows its binding)."""
+    """A thin adapter over ``pengu._shim.Robot`` (the only place that knows its binding).
+
+    No servo bus here: a host's servo register access (servo_read / servo_write, which the
+    firmware core accepts only with torque off, for the items and values it allows) is answered
+    from one emulated XM430-W350 control table per joint (``pengu.servo.xm430.XM430``, at the
+    firmware's id and 1 Mbps, Return Delay Time as the firmware configures it). Those tables
+    are registers only: what they hold does not change the plant."""
 
     def __init__(self):
         from pengu import _shim
+        from pengu.constants import DEFAULT_SERVO_IDS
+        from pengu.servo.xm430 import XM430
 
         self._shim = _shim
         self.robot = _shim.Robot(2)  # Board.HOST_SITL
         self.control_rate_hz = float(_shim.CONTROL_RATE_HZ)
         self.robot.set_boot_info(BOOT_SERVOS_FOUND, True, list(BOOT_IMU_CALIBRATION))
+        self.servo_tables = {i: XM430(i, 1_000_000, return_delay=10) for i in DEFAULT_SERVO_IDS}
 
     def receive(self, data: bytes) -> None:
         self.robot.receive(data)
@@ -73,9 +86,35 @@ class ShimRobot:
         # model 0 (no bus servo), no hardware error, Bus Watchdog UNKNOWN.
         self.robot.set_servo_report(BOOT_SERVOS_FOUND, [0] * N_JOINTS, [volts] * N_JOINTS, temp,
                                     [0] * N_JOINTS, [0] * N_JOINTS)
+        vel = s.get("vel_rad_s")
+        vel = [0.0] * N_JOINTS if vel is None else \
+            [float(v) for v in np.round(np.asarray(vel, float) / VELOCITY_UNIT_RAD_S) * VELOCITY_UNIT_RAD_S]
         self.robot.tick(t_s, [float(v) for v in s["quat"]], [float(v) for v in s["gyro_rad_s"]],
                         [float(v) for v in s["pos_rad"]], [float(v) for v in s["current_a"]],
-                        temp, volts, 0x1F, 0, True)
+                        temp, volts, 0x1F, 0, True, velocity_rad_s=vel, servo_voltage_v=[volts] * N_JOINTS)
+        req = self.robot.servo_request
+        if req is not None:
+            self._servo_access(req)
+
+    def _servo_access(self, req: dict) -> None:
+        """Run the servo request the tick accepted on the joint's control table (enum
+        ServoResult: TIMEOUT for an id no table answers, TORQUE_ON while torque is on)."""
+        from pengu.protocol import generated as g
+
+        table = self.servo_tables.get(req["servo_id"])
+        size, addr = req["size"], req["addr"]
+        if table is None:
+            return self.robot.servo_request_done(int(g.ServoResult.TIMEOUT))
+        if self.robot.torque_mask:
+            return self.robot.servo_request_done(int(g.ServoResult.TORQUE_ON))
+        if req["write"]:
+            err = table.write(addr, int(req["value"]).to_bytes(size, "little"))
+            if err:
+                return self.robot.servo_request_done(int(g.ServoResult.REFUSED), table.error_byte(err))
+        err, data = table.read(addr, size)
+        if err:
+            return self.robot.servo_request_done(int(g.ServoResult.REFUSED), table.error_byte(err))
+        self.robot.servo_request_done(int(g.ServoResult.OK), table.error_byte(0), int.from_bytes(data, "little"))
 
     def goals(self) -> np.ndarray:
         return np.asarray(self.robot.goals, float)
