@@ -23,7 +23,7 @@ OTHER_HASH = 0xDEADBEEF
 class FakeRobot:
     def __init__(self, *, schema_hash: int = codec.SCHEMA_HASH, silent: bool = False,
                  nack: dict[str, g.NackReason] | None = None, drop_first_acks: int = 0,
-                 telemetry_hz: float = 0.0):
+                 telemetry_hz: float = 0.0, tx_overflows: int = 0):
         self.pty = open_pty()
         self.port = self.pty.slave_path
         self.schema_hash = schema_hash
@@ -31,6 +31,7 @@ class FakeRobot:
         self.nack = nack or {}
         self.drop_first_acks = drop_first_acks
         self.telemetry_hz = telemetry_hz
+        self.tx_overflows = tx_overflows
         self.received: list[codec.Message] = []
         self.parser = StreamParser(schema_hash=schema_hash)
         self.seq = SeqCounter()
@@ -71,7 +72,7 @@ class FakeRobot:
             self._send(g.Info(protocol_version=codec.PROTOCOL_VERSION, schema_hash=self.schema_hash, fw_version=(0, 1, 0),
                               board=g.Board.HOST_SITL, state=self.state, servo_ids=(1, 2, 3, 4, 5),
                               servos_found=0b11011, imu_ok=1, imu_calibration=(3, 3, 2, 0),
-                              bus_voltage_v=7.4, control_rate_hz=100))
+                              bus_voltage_v=7.4, control_rate_hz=100, tx_overflows=self.tx_overflows))
             return
         if isinstance(msg, g.Heartbeat):
             return

@@ -159,6 +159,18 @@ def test_env_port_is_used():
         assert d["imu_calibration"] == {"system": 3, "gyro": 3, "accel": 2, "mag": 0}
 
 
+def test_info_shows_the_frames_the_firmware_dropped():
+    """info.tx_overflows: frames to the host the firmware dropped on a full output buffer."""
+    with FakeRobot(tx_overflows=1234) as robot:
+        res = pengu("info", "--json", "--port", robot.port)
+        assert res.returncode == 0, res.stderr
+        assert json.loads(res.stdout)["tx_overflows"] == 1234
+        text = pengu("info", "--port", robot.port).stdout
+        assert "tx dropped" in text and "1,234 frames to the host since boot" in text
+    with FakeRobot() as robot:
+        assert "0 frames since boot" in pengu("info", "--port", robot.port).stdout
+
+
 def test_timeout():
     with FakeRobot(silent=True) as robot:
         _one_line_error(pengu("info", "--port", robot.port, "--timeout", "0.1"), 3, "no answer to hello")

@@ -54,6 +54,7 @@ def info_dict(port: str, info) -> dict:
         "servo_health": servo_health(info),
         "bus_errors": info.bus_errors,
         "imu_retries": info.imu_retries,
+        "tx_overflows": info.tx_overflows,
     }
 
 
@@ -94,7 +95,9 @@ def info(port: str, as_json: bool, timeout_s: float) -> None:
     """Handshake with the robot: firmware version, schema hash (and whether it
     matches this host's), state, servos found and each one's health (voltage,
     temperature, hardware error bits, bus watchdog), battery, IMU calibration,
-    and the control ticks that ran past their period since boot (loop
+    the frames to the host the firmware dropped since boot because its output
+    buffer was full (tx dropped: a host that stopped reading; telemetry goes
+    first), and the control ticks that ran past their period since boot (loop
     overruns: a loaded host for SITL, a slow servo bus on the robot)."""
     import json
 
@@ -139,6 +142,12 @@ def info(port: str, as_json: bool, timeout_s: float) -> None:
         t.add_row(f"  {j}", f"{model}, {h['voltage_v']:.1f} V, {h['temperature_c']:.0f} °C, {errors}, "
                   f"bus watchdog {h['watchdog']}")
     t.add_row("bus errors", str(d["bus_errors"]))
+    n = d["tx_overflows"]
+    if n:
+        t.add_row("tx dropped", f"[yellow]{n:,} frames to the host since boot (output buffer full: a host "
+                  "that did not read)[/]")
+    else:
+        t.add_row("tx dropped", "0 frames since boot")
     t.add_row("battery", f"{d['bus_voltage_v']:.2f} V")
     cal = d["imu_calibration"]
     t.add_row("IMU", ("ok" if d["imu_ok"] else f"[red]not found[/] (retried {d['imu_retries']} times)")
