@@ -89,14 +89,11 @@ def _run(cmd):
     return r
 
 
-@pytest.fixture(scope="module")
-def harness(tmp_path_factory):
-    tools()
-    out = tmp_path_factory.mktemp("qemu")
+def _build(out, harness_flags=()):
     objs = []
     for src in CORE + [HERE / "harness.cpp"]:
         obj = out / (src.stem + ".o")
-        _run([CXX, *M0, "-c", str(src), "-o", str(obj)])
+        _run([CXX, *M0, *(harness_flags if src.name == "harness.cpp" else ()), "-c", str(src), "-o", str(obj)])
         objs.append(str(obj))
     for src in (HERE / "startup.c", HERE / "semihost.c"):
         obj = out / (src.stem + ".o")
@@ -108,7 +105,12 @@ def harness(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def measured(harness):
+def harness(tmp_path_factory):
+    tools()
+    return _build(tmp_path_factory.mktemp("qemu"))
+
+
+def _measure(harness):
     r = subprocess.run([QEMU, "-M", "microbit", "-kernel", str(harness), "-icount", f"shift={ICOUNT_SHIFT}",
                         "-display", "none", "-serial", "null", "-monitor", "none",
                         "-semihosting-config", "enable=on,target=native"],
@@ -119,6 +121,11 @@ def measured(harness):
     fields = {k: int(v) for k, v in re.findall(r"(\w+)=(\d+)", line)}
     fields["exit"] = r.returncode
     return fields
+
+
+@pytest.fixture(scope="module")
+def measured(harness):
+    return _measure(harness)
 
 
 def test_the_timer_counts_instructions(measured):
@@ -181,3 +188,19 @@ def test_a_burst_in_front_of_an_estop_costs_less_than_a_period(measured, capsys)
               f"cycle: {insns:.0f} instructions ({per_byte:.0f} per byte), at 48 MHz "
               f"{insns * 1.4 / CPU_HZ * 1e3:.2f}-{insns * CPI_WORST / CPU_HZ * 1e3:.2f} ms")
     assert insns * CPI_WORST / CPU_HZ < 10e-3 - bus_time_s(10) - 0.5e-3  # inside one period with the bus and IMU
+
+
+def test_the_sysid_telemetry_profile_stays_within_budget(tmp_path_factory, measured, capsys):
+    """Telemetry profile SYSID (a telemetry_sysid frame after every telemetry frame, 100 Hz):
+    the walking tick with both frames, against the default profile's and the budget."""
+    tools()
+    m = _measure(_build(tmp_path_factory.mktemp("qemu_sysid"), ["-DPENGU_HARNESS_SYSID=1"]))
+    assert m["exit"] == 0 and m["walking"] == 1 and m["faults"] == 0, m
+    assert m["frames_out"] >= 2 * m["cycles"], "telemetry and telemetry_sysid every tick"
+    mean, worst = m["timer_total"] / m["cycles"] / TIMER_PER_INSN, m["timer_max"] / TIMER_PER_INSN
+    base = measured["timer_total"] / measured["cycles"] / TIMER_PER_INSN
+    budget = budget_insns(bus_time_s(250))
+    with capsys.disabled():
+        print(f"\nSYSID profile tick cost: mean {mean:.0f} instructions/tick (default profile {base:.0f}), "
+              f"worst {worst:.0f}; budget {budget}")
+    assert worst <= budget, f"worst walking tick with the SYSID profile {worst:.0f} > budget {budget}"

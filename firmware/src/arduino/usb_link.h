@@ -11,7 +11,9 @@ namespace arduino {
 
 class UsbLink : public hal::Transport {
 public:
-    static constexpr size_t kMaxBytesPerCycle = 256;  // 4 USB packets: 25.6 kB/s at 100 Hz
+    // 6 USB packets (up to 378 B): telemetry (134 B a frame) plus the SYSID profile's
+    // telemetry_sysid (121 B) at 100 Hz is 255 B a cycle, with room for replies and events.
+    static constexpr size_t kMaxBytesPerCycle = 320;
 
     size_t read(uint8_t* buf, size_t cap) override {
         size_t n = 0;

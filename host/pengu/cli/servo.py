@@ -2,8 +2,10 @@
 
 scan / check / set-id / set-baud / calibrate talk to the servos through a U2D2-style
 USB adapter (``--port``, env PENGU_SERVO_PORT; ``auto`` picks the one U2D2,
-FTDI USB id 0403:6014), not through the robot's board. send-calibration
-sends a calibration file to the robot's firmware (its port, PENGU_PORT).
+FTDI USB id 0403:6014). check also works through the robot's board (its
+firmware's servo bus: ``--port`` the robot's port, or ``--via robot``).
+send-calibration sends a calibration file to the robot's firmware (its port,
+PENGU_PORT).
 """
 from __future__ import annotations
 
@@ -124,27 +126,80 @@ def scan(port: str, bauds: tuple[int, ...], ids: str | None, as_json: bool) -> N
     console.print(f"the firmware expects ids {dict(zip(JOINTS, DEFAULT_IDS))} at 1000000 baud")
 
 
+#: How `servo check` reaches the servos.
+VIA = ("auto", "u2d2", "robot")
+#: How long `--via auto` waits for a Pengu firmware to answer on a port it cannot tell by its USB id.
+PROBE_TIMEOUT_S = 0.3
+
+
+def _robot_behind(port: str) -> bool:
+    """Whether ``port`` is the robot's board (so `servo check` goes through its firmware): by USB
+    id (MKR WiFi 1010: yes; the U2D2's FTDI: no), else by asking: a Pengu firmware (or `pengu sim
+    serve`) answers a hello within PROBE_TIMEOUT_S, a Dynamixel bus ignores it."""
+    from pengu.errors import LinkTimeout
+    from pengu.link.ports import list_ports
+    from pengu.link.session import connect
+
+    for p in list_ports():
+        if p.device == port:
+            if p.is_pengu_board:
+                return True
+            if (p.vid, p.pid) == U2D2_VID_PID:
+                return False
+    try:
+        with connect(port, timeout_s=PROBE_TIMEOUT_S, retries=0, share=False):
+            return True
+    except LinkTimeout:
+        return False
+
+
 @servo.command()
 @servo_port_option
 @baud_option(1_000_000)
-@click.option("--ids", default=None, help="The five servo ids in joint order (default 1-5).")
+@click.option("--via", type=click.Choice(VIA), default="auto", show_default=True,
+              help="How to reach the servos: a U2D2 on --port, or the robot's board on --port (its firmware "
+                   "reads and writes them on its own bus, only while the robot is idle). auto: the robot when "
+                   "--port is its board (USB 2341:8054) or answers as a Pengu firmware (SITL too), else a U2D2.")
+@click.option("--ids", default=None, help="The five servo ids in joint order (default 1-5; through the robot: "
+              "its id map, which --ids must then match).")
 @click.option("--fix", is_flag=True, help="Write every item that differs (torque off first), read each back, "
               "and show what changed.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def check(port: str, baud: int, ids: str | None, fix: bool, as_json: bool) -> None:
+@click.pass_context
+def check(ctx, port: str, baud: int, via: str, ids: str | None, fix: bool, as_json: bool) -> None:
     """Preflight: compare every servo's EEPROM (id, baud, return delay, drive and operating
     mode, velocity / position / voltage limits, Shutdown, temperature limit, firmware version)
     with what the firmware needs, and print a table with a fix for each mismatch. Run it on new
     servos, and on servos used elsewhere, before the robot first stands. Exit 0 only when every
-    servo answers and matches (after --fix)."""
+    servo answers and matches (after --fix).
+
+    Through a U2D2 (--port its adapter) or through the robot (--port the robot's port, e.g.
+    /dev/ttyACM0 or the pty of `pengu sim serve`): then the robot must be idle (IDLE or FAULT,
+    torque off), the servos are those of its id map on its 1 Mbps bus, and its firmware itself
+    refuses any write but the fixes of this table with the values that fix them (Baud Rate and
+    ID need a U2D2: `pengu servo set-baud` / `set-id`)."""
+    from click.core import ParameterSource
+
     from pengu.errors import ServoError
     from pengu.servo import preflight
 
-    id_list = list(_parse_ids(ids)) if ids is not None else list(DEFAULT_SERVO_IDS)
-    if len(id_list) != len(JOINTS):
+    id_list = list(_parse_ids(ids)) if ids is not None else None
+    if id_list is not None and len(id_list) != len(JOINTS):
         raise InvalidValue(f"--ids: {len(id_list)} ids for {len(JOINTS)} joints ({', '.join(JOINTS)})")
+    if via == "robot" and port == "auto":
+        from pengu.link.ports import resolve_port
+
+        port = resolve_port(None)  # $PENGU_PORT, else the one MKR WiFi 1010
     port = _servo_port(port)
-    report = preflight.check(port, baud, id_list, fix=fix)
+    if via == "auto":
+        via = "robot" if _robot_behind(port) else "u2d2"
+    if via == "robot":
+        if ctx.get_parameter_source("baud") == ParameterSource.COMMANDLINE and baud != preflight.FIRMWARE_BAUD:
+            raise InvalidValue(f"--baud {baud}: through the robot the servos are on the firmware's bus at "
+                               f"{preflight.FIRMWARE_BAUD} baud; --baud is for a U2D2")
+        report = preflight.check_robot(port, id_list, fix=fix)
+    else:
+        report = preflight.check(port, baud, id_list or list(DEFAULT_SERVO_IDS), fix=fix)
     if as_json:
         import json
 
@@ -153,7 +208,8 @@ def check(port: str, baud: int, ids: str | None, fix: bool, as_json: bool) -> No
         from rich.console import Console
         from rich.table import Table
 
-        table = Table(title=f"servo check on {port} at {baud} baud" + (" (--fix)" if fix else ""))
+        where = "through the robot" if report.via == "robot" else f"at {baud} baud"
+        table = Table(title=f"servo check on {port} {where}" + (" (--fix)" if fix else ""))
         for col in ("joint", "id", "item", "value", "needed", "", "fix"):
             table.add_column(col)
         for r in report.rows:

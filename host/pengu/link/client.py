@@ -83,7 +83,8 @@ def describe_nack(nack: g.Nack, sent: codec.Message | None, state: str | None = 
         value = "" if isinstance(nack.value, float) and math.isnan(nack.value) else f" = {nack.value:.6g}{unit}"
         rng = ""
         if fs.min is not None or fs.max is not None:
-            rng = f" (schema range [{fs.min}, {fs.max}]{unit}; the firmware also keeps peak goals inside each joint's range)"
+            rng = f" (schema range [{fs.min}, {fs.max}]{unit}"
+            rng += "; the firmware also keeps peak goals inside each joint's range)" if what == "set_gait" else ")"
         text += f", field {fs.name}{value}{rng}"
     hints = {
         g.NackReason.BAD_STATE: "not allowed in the robot's present state" + (f" ({state})" if state else ""),
@@ -118,6 +119,8 @@ class Client:
         self._cond = threading.Condition()
         self._replies: dict[int, codec.Message] = {}  # ack_seq -> ack/nack, for awaited seqs only
         self._pending: set[int] = set()  # seqs whose reply someone waits for
+        self._regs: dict[int, g.ServoReg] = {}  # request_seq -> servo_reg, for awaited seqs only
+        self._regs_pending: set[int] = set()
         self.unawaited_replies = 0  # acks/nacks nobody waited for (heartbeats, late replies)
         self._infos: list[tuple[g.Info | None, Exception | None]] = []
         self._error: BaseException | None = None
@@ -217,6 +220,13 @@ class Client:
                 else:
                     self.unawaited_replies += 1
             return
+        if isinstance(msg, g.ServoReg):
+            with self._cond:
+                if msg.request_seq in self._regs_pending:
+                    self._regs_pending.discard(msg.request_seq)
+                    self._regs[msg.request_seq] = msg
+                    self._cond.notify_all()
+            return
         if isinstance(msg, g.Info):
             with self._cond:
                 self.info = msg
@@ -296,6 +306,37 @@ class Client:
                 raise LinkError(f"the robot acknowledged message {reply.msg_id} for our {name} (seq {seq})")
             return reply
         raise LinkTimeout(f"no ack for {name} from {self.transport.name} within {timeout_s:g} s "
+                          f"(sent {retries + 1} times): is the firmware running and is this its port?")
+
+    def servo_access(self, msg: "g.ServoRead | g.ServoWrite", *, timeout_s: float | None = None,
+                     retries: int | None = None) -> g.ServoReg:
+        """A servo_read / servo_write through the robot: its ack, then the servo_reg that
+        answers it (the firmware runs it on its servo bus in the tick that acked it). Both
+        are idempotent, so a lost ack or servo_reg is sent again like any command; a nack
+        raises Nacked (BAD_STATE: torque is on; OUT_OF_RANGE: an item or value the firmware
+        does not write)."""
+        timeout_s = self.timeout_s if timeout_s is None else timeout_s
+        retries = self.retries if retries is None else retries
+        name = type(msg).NAME
+
+        def want(seq: int) -> None:
+            with self._cond:
+                self._regs_pending.add(seq)
+
+        for _attempt in range(retries + 1):
+            seq = self.send(msg, await_reply=True, on_seq=want)
+            reply = self._wait(lambda: self._replies.pop(seq, None), timeout_s)
+            if reply is not None and isinstance(reply, g.Nack):
+                with self._cond:
+                    self._regs_pending.discard(seq)
+                raise Nacked(describe_nack(reply, msg))
+            reg = self._wait(lambda: self._regs.pop(seq, None), timeout_s) if reply is not None else None
+            with self._cond:
+                self._pending.discard(seq)
+                self._regs_pending.discard(seq)
+            if reg is not None:
+                return reg
+        raise LinkTimeout(f"no answer to {name} from {self.transport.name} within {timeout_s:g} s "
                           f"(sent {retries + 1} times): is the firmware running and is this its port?")
 
     def handshake(self, *, timeout_s: float | None = None, retries: int | None = None) -> g.Info:

@@ -11,7 +11,8 @@ framed protocol as on the serial line. The hub
 - sends each of their commands on the link with the next link sequence
   number (the holder's counter, so seqs stay in order on the wire) and routes
   the robot's ``ack``/``nack`` back to that client only, with the client's own
-  seq in ``ack_seq``;
+  seq in ``ack_seq``, and the ``servo_reg`` that answers a ``servo_read`` /
+  ``servo_write`` the same way (its ``request_seq``);
 - fans out every telemetry and event frame to every client, numbered per
   client so that its lost-frame count shows the link's real losses only.
 
@@ -82,6 +83,7 @@ class Hub:
         self.peers: list[_Peer] = []
         self.forwarded = 0           # commands sent on behalf of local clients
         self._routes: dict[int, tuple[_Peer, int]] = {}   # link seq -> (peer, its seq)
+        self._reg_routes: dict[int, tuple[_Peer, int]] = {}  # link seq of a servo_read/write -> (peer, its seq)
         self._lock = threading.Lock()
         self._lost = 0               # frames the link lost (robot seq gaps)
         self._last_robot_seq: int | None = None
@@ -200,6 +202,10 @@ class Hub:
                 self._routes[link_seq] = (peer, frame.seq)
                 while len(self._routes) > MAX_ROUTES:
                     self._routes.pop(next(iter(self._routes)))
+                if isinstance(msg, (g.ServoRead, g.ServoWrite)):  # a servo_reg follows its ack
+                    self._reg_routes[link_seq] = (peer, frame.seq)
+                    while len(self._reg_routes) > MAX_ROUTES:
+                        self._reg_routes.pop(next(iter(self._reg_routes)))
 
         try:
             self.client.send(msg, on_seq=route)
@@ -230,6 +236,13 @@ class Hub:
             if route is not None:
                 peer, seq = route
                 peer.send(dataclasses.replace(msg, ack_seq=seq), self._lost)
+            return
+        if isinstance(msg, g.ServoReg):
+            with self._lock:
+                route = self._reg_routes.pop(msg.request_seq, None)
+            if route is not None:
+                peer, seq = route
+                peer.send(dataclasses.replace(msg, request_seq=seq), self._lost)
             return
         with self._lock:
             peers = list(self.peers)

@@ -1,9 +1,14 @@
-"""The preflight check of the robot's servos (`pengu servo check [--fix]`), through a U2D2.
+"""The preflight check of the robot's servos (`pengu servo check [--fix]`), through a U2D2
+or through the robot's own board (its firmware's servo_read / servo_write, :mod:`.robot_bus`).
 
 Reads every servo's EEPROM and the RAM fields that matter, compares each with what the firmware
 needs, and, with ``fix``, writes what differs (torque off first: EEPROM is locked while Torque
 Enable(64) is 1), then reads it back. Run it once on new servos, or on servos that were used in
 another robot, before the robot stands for the first time.
+
+Through the robot the servos are on the firmware's bus (1 Mbps, its id map), the robot must be
+idle (torque off), and the firmware writes only the items below that have a fix, only with the
+values that fix them (it refuses anything else itself); Baud Rate and ID are set through a U2D2.
 
 What the firmware needs (firmware/include/pengu/xm430.h and servo_supervisor.h; XM430-W350
 e-Manual, control table):
@@ -73,6 +78,9 @@ RATED_MIN_DV, RATED_MAX_DV = 100, 148
 VOLTAGE_LIMIT_LO_DV, VOLTAGE_LIMIT_HI_DV = 95, 160  # the registers' range (factory values)
 HW_INPUT_VOLTAGE, HW_OVERHEATING, HW_ELECTRICAL_SHOCK, HW_OVERLOAD = 0x01, 0x04, 0x10, 0x20
 SHUTDOWN_NEEDED = HW_OVERHEATING | HW_ELECTRICAL_SHOCK | HW_OVERLOAD  # 52, the factory value
+HW_ENCODER = 0x08
+#: The Shutdown bits a fix keeps: the needed ones and Encoder (never Input Voltage, nor the undefined 1, 6, 7).
+SHUTDOWN_ALLOWED = SHUTDOWN_NEEDED | HW_ENCODER
 FIRMWARE_OVERTEMP_C = 70  # the firmware's kOverTempC (held to it by a test)
 TEMPERATURE_LIMIT_RANGE = (FIRMWARE_OVERTEMP_C + 2, 80)
 
@@ -118,7 +126,7 @@ ITEMS: tuple[Item, ...] = (
     Item("min_position_limit", "Min Position Limit", 52, 4, lambda v: v == 0, "0", lambda v: 0),
     Item("shutdown", "Shutdown", 63, 1,
          lambda v: (v & SHUTDOWN_NEEDED) == SHUTDOWN_NEEDED and not v & HW_INPUT_VOLTAGE,
-         "0x34 set, 0x01 clear (52)", lambda v: (v | SHUTDOWN_NEEDED) & ~HW_INPUT_VOLTAGE & 0xFF),
+         "0x34 set, 0x01 clear (52)", lambda v: (v | SHUTDOWN_NEEDED) & SHUTDOWN_ALLOWED),
 )
 
 
@@ -139,6 +147,7 @@ class Report:
     port: str
     baud: int
     rows: list[Row] = field(default_factory=list)
+    via: str = "u2d2"  # or "robot": the robot's board and its firmware
 
     @property
     def problems(self) -> list[Row]:
@@ -149,7 +158,7 @@ class Report:
         return [r for r in self.rows if r.fixed]
 
     def as_dict(self) -> dict:
-        return {"port": self.port, "baud": self.baud, "ok": not self.problems,
+        return {"port": self.port, "baud": self.baud, "via": self.via, "ok": not self.problems,
                 "rows": [vars(r) for r in self.rows]}
 
 
@@ -159,60 +168,93 @@ def _read(bus: Bus, dxl_id: int, it: Item) -> int:
 
 
 def check(port: str, baud: int = FIRMWARE_BAUD, ids=DEFAULT_SERVO_IDS, *, fix: bool = False) -> Report:
-    """Check (and with ``fix`` set) the servos of ``ids`` (JOINTS order) that answer at ``baud``."""
+    """Check (and with ``fix`` set) the servos of ``ids`` (JOINTS order) that answer at ``baud``, through a U2D2."""
     report = Report(port, baud)
     with Bus(port, baud) as bus:
-        for joint, dxl_id in zip(JOINTS, ids):
-            model = bus.ping(dxl_id)
-            if model is None:
-                report.rows.append(Row(joint, dxl_id, "ID", "no answer", f"id {dxl_id} at {baud} baud", False,
-                                       "not found: check power and cable; `pengu servo scan` finds it at "
-                                       "another id or baud, then `pengu servo set-id` / `set-baud`"))
-                continue
-            report.rows.append(Row(joint, dxl_id, "ID", dxl_id, f"{dxl_id}", True))
-            values = {it.key: _read(bus, dxl_id, it) for it in ITEMS}
-            torque = bus.read(dxl_id, 64, 1, "read Torque Enable")
-            for it in ITEMS:
-                v = values[it.key]
-                ok = bool(it.ok(v))
-                row = Row(joint, dxl_id, it.name, v, it.need, ok)
-                if not ok:
-                    if it.fix is None or values["model"] != MODEL_XM430_W350:
-                        row.fix = it.advice or "no automatic fix"
-                    else:
-                        new = it.fix(v)
-                        row.fix = f"write {new}"
-                        if fix:
-                            if torque:
-                                bus.torque(dxl_id, False)  # EEPROM is locked while torque is on
-                                torque = 0
-                            bus.write(dxl_id, it.addr, it.size, new, f"write {it.name}")
-                            got = _read(bus, dxl_id, it)
-                            if got != new:
-                                raise ServoError(f"servo {dxl_id}: {it.name} took {new} but reads back {got}")
-                            row.fix = f"wrote {new} (was {v})"
-                            row.fixed = True
-                report.rows.append(row)
-            # The bus rate last: after it changes, the servo answers only at the new rate.
-            row = Row(joint, dxl_id, "Baud Rate", baud, f"{FIRMWARE_BAUD}", baud == FIRMWARE_BAUD)
-            if not row.ok and values["model"] == MODEL_XM430_W350:
-                row.fix = f"write {BAUD_BY_RATE[FIRMWARE_BAUD]} ({FIRMWARE_BAUD} baud)"
-                if fix:
-                    if torque:
-                        bus.torque(dxl_id, False)
-                    bus.write(dxl_id, 8, 1, BAUD_BY_RATE[FIRMWARE_BAUD], "write Baud Rate")
-                    bus.set_baud(FIRMWARE_BAUD)
-                    try:
-                        if bus.ping(dxl_id) is None:
-                            raise LinkTimeout(f"servo {dxl_id} does not answer at {FIRMWARE_BAUD} baud after "
-                                              "the change")
-                    finally:
-                        bus.set_baud(baud)
-                    row.fix = f"wrote {BAUD_BY_RATE[FIRMWARE_BAUD]} (was {BAUD_BY_RATE.get(baud, '?')}: "\
-                              f"{baud} baud)"
-                    row.fixed = True
-            report.rows.append(row)
+        _check_servos(bus, report, ids, fix, via_robot=False)
     return report
 
 
-__all__ = ["ITEMS", "NEEDED_VELOCITY_LIMIT", "Report", "Row", "check", "BAUD_CODES"]
+def check_robot(port: str, ids=None, *, fix: bool = False, timeout_s: float = 0.5) -> Report:
+    """The same check through the robot on ``port`` (its firmware's servo bus and id map;
+    ``ids``, when given, must be that map). The robot must be idle (torque off)."""
+    from .robot_bus import RobotBus
+
+    with RobotBus(port, timeout_s=timeout_s) as bus:
+        if ids is not None and tuple(ids) != bus.ids:
+            from pengu.errors import InvalidValue
+
+            raise InvalidValue(f"--ids {','.join(map(str, ids))}: the robot's id map is "
+                               f"{','.join(map(str, bus.ids))} ({', '.join(f'{j}={i}' for j, i in zip(JOINTS, bus.ids))}); "
+                               "through the robot the check uses it (change it with `pengu servo send-calibration`)")
+        report = Report(port, bus.baud, via="robot")
+        _check_servos(bus, report, bus.ids, fix, via_robot=True)
+    return report
+
+
+def _check_servos(bus, report: Report, ids, fix: bool, *, via_robot: bool) -> None:
+    baud = bus.baud
+    where = "the robot's bus" if via_robot else f"{baud} baud"
+    for joint, dxl_id in zip(JOINTS, ids):
+        model = bus.ping(dxl_id)
+        if model is None:
+            report.rows.append(Row(joint, dxl_id, "ID", "no answer", f"id {dxl_id} on {where}", False,
+                                   ("not found by the firmware: check its power and cable (`pengu info`); with a "
+                                    "U2D2, `pengu servo scan` finds it at another id or baud" if via_robot else
+                                    "not found: check power and cable; `pengu servo scan` finds it at "
+                                    "another id or baud, then `pengu servo set-id` / `set-baud`")))
+            continue
+        report.rows.append(Row(joint, dxl_id, "ID", dxl_id, f"{dxl_id}", True))
+        values = {it.key: _read(bus, dxl_id, it) for it in ITEMS}
+        torque = bus.read(dxl_id, 64, 1, "read Torque Enable")
+        for it in ITEMS:
+            v = values[it.key]
+            ok = bool(it.ok(v))
+            row = Row(joint, dxl_id, it.name, v, it.need, ok)
+            if not ok:
+                if it.fix is None or values["model"] != MODEL_XM430_W350:
+                    row.fix = it.advice or "no automatic fix"
+                else:
+                    new = it.fix(v)
+                    row.fix = f"write {new}"
+                    if fix:
+                        if torque:
+                            bus.torque(dxl_id, False)  # EEPROM is locked while torque is on
+                            torque = 0
+                        bus.write(dxl_id, it.addr, it.size, new, f"write {it.name}")
+                        got = _read(bus, dxl_id, it)
+                        if got != new:
+                            raise ServoError(f"servo {dxl_id}: {it.name} took {new} but reads back {got}")
+                        row.fix = f"wrote {new} (was {v})"
+                        row.fixed = True
+            report.rows.append(row)
+        if via_robot:
+            # It answered the firmware, so it listens at the firmware's rate; shown as the servo holds it.
+            code = bus.read(dxl_id, 8, 1, "read Baud Rate")
+            rate = BAUD_CODES.get(code)
+            report.rows.append(Row(joint, dxl_id, "Baud Rate", rate or f"code {code}", f"{FIRMWARE_BAUD}",
+                                   rate == FIRMWARE_BAUD,
+                                   "" if rate == FIRMWARE_BAUD else "set it through a U2D2: `pengu servo set-baud`"))
+            continue
+        # The bus rate last: after it changes, the servo answers only at the new rate.
+        row = Row(joint, dxl_id, "Baud Rate", baud, f"{FIRMWARE_BAUD}", baud == FIRMWARE_BAUD)
+        if not row.ok and values["model"] == MODEL_XM430_W350:
+            row.fix = f"write {BAUD_BY_RATE[FIRMWARE_BAUD]} ({FIRMWARE_BAUD} baud)"
+            if fix:
+                if torque:
+                    bus.torque(dxl_id, False)
+                bus.write(dxl_id, 8, 1, BAUD_BY_RATE[FIRMWARE_BAUD], "write Baud Rate")
+                bus.set_baud(FIRMWARE_BAUD)
+                try:
+                    if bus.ping(dxl_id) is None:
+                        raise LinkTimeout(f"servo {dxl_id} does not answer at {FIRMWARE_BAUD} baud after "
+                                          "the change")
+                finally:
+                    bus.set_baud(baud)
+                row.fix = f"wrote {BAUD_BY_RATE[FIRMWARE_BAUD]} (was {BAUD_BY_RATE.get(baud, '?')}: "\
+                          f"{baud} baud)"
+                row.fixed = True
+        report.rows.append(row)
+
+
+__all__ = ["ITEMS", "NEEDED_VELOCITY_LIMIT", "Report", "Row", "check", "check_robot", "BAUD_CODES"]

@@ -249,6 +249,10 @@ int main() {
     timed(++k);
     link_.send(pengu::proto::SetTelemetryRate{pengu::kControlRateHz});  // telemetry every tick
     timed(++k);
+#if PENGU_HARNESS_SYSID
+    link_.send(pengu::proto::SetTelemetryProfile{pengu::proto::TelemetryProfile::kSysid});  // + telemetry_sysid
+    timed(++k);
+#endif
     // Servos are found and configured a few per cycle; start once all five are.
     while (loop.servos().usable_mask() != (1u << pengu::kNumJoints) - 1 && k < kMaxWarmup) timed(++k);
     link_.send(pengu::proto::Start{});  // IDLE -> stand up -> WALKING
