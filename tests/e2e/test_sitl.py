@@ -276,3 +276,44 @@ def test_a_client_that_stops_reading_does_not_stall_the_simulator(kinematic):
     # the firmware clock kept pace with the wall clock all along
     assert log_t[1] / 1000.0 >= time.monotonic() - t0 - 1.5
     assert 0.7 < (log_t[1] - log_t[0]) / 1000.0 < 1.6
+
+
+def test_the_sysid_profile_is_logged_and_exported_with_the_default_unchanged(kinematic, tmp_path):
+    """`telemetry log --profile sysid`: at the control rate, every telemetry frame followed by its
+    telemetry_sysid frame (same tick), exported as extra columns; the default profile's log and
+    table stay as they were."""
+    p = kinematic.port
+    log = tmp_path / "sysid.plog"
+    s = pengu_json("telemetry", "log", "--port", p, "-o", log, "--duration", "2.0", "--profile", "sysid",
+                   "--start", "--no-panel")
+    assert s["profile"] == "sysid" and s["lost_frames"] == 0 and s["last_state"] == "WALKING"
+    from pengu.telemetry.logfile import LogReader
+
+    assert LogReader(log).header["telemetry_profile"] == "sysid"
+    assert LogReader(log).header["telemetry_rate_hz"] == 100
+    out = tmp_path / "sysid.csv"
+    pengu("telemetry", "export", log, "--csv", out)
+    t = read_csv(out)
+    n = len(t["t_s"])
+    assert n >= 150 and np.all(np.diff(t["fw_time_s"]) == pytest.approx(0.01))  # 100 Hz
+    paired = t["tick"] >= 0  # a row whose sysid frame was not recorded (the log's last) has -1 / NaN
+    assert paired[:-1].all(), np.flatnonzero(~paired)
+    t = {k: v[paired] for k, v in t.items()}
+    assert np.all(np.diff(t["tick"]) == 1) and np.all(np.diff(t["tick_us"]) == 10_000)
+    on = t["torque_mask"] == 31
+    assert on.sum() > 100 and np.all(t["ok_mask"] == 31)
+    for j in ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r"):
+        # SITL's default calibration: servo side = joint side
+        assert np.allclose(t[f"servo_goal_{j}_rad"][on], t[f"goal_{j}_rad"][on], atol=1e-6)
+        assert np.all(np.isnan(t[f"servo_goal_{j}_rad"][~on]))
+        assert np.allclose(t[f"servo_voltage_{j}_v"], t["bus_voltage_v"])
+    assert np.max(np.abs(t["vel_leg_l_rad_s"][on])) > 1.0  # the crank swings (Present Velocity)
+    # back to the default profile: the next log has the default frames and columns only
+    plain = tmp_path / "plain.plog"
+    pengu_json("telemetry", "log", "--port", p, "-o", plain, "--duration", "0.5", "--no-panel")
+    pengu("telemetry", "export", plain, "--csv", tmp_path / "plain.csv")
+    header = open(tmp_path / "plain.csv").readline().strip().split(",")
+    from pengu.telemetry.export import columns
+
+    assert header == columns()
+    pengu("gait", "stop", "--port", p)

@@ -11,9 +11,7 @@ namespace arduino {
 
 class UsbLink : public hal::Transport {
 public:
-    // 6 USB packets (up to 378 B): telemetry (134 B a frame) plus the SYSID profile's
-    // telemetry_sysid (121 B) at 100 Hz is 255 B a cycle, with room for replies and events.
-    static constexpr size_t kMaxBytesPerCycle = 320;
+    static constexpr size_t kMaxBytesPerCycle = 256;  // 4 USB packets: 25.6 kB/s at 100 Hz
 
     size_t read(uint8_t* buf, size_t cap) override {
         size_t n = 0;

@@ -7,6 +7,10 @@ from pengu.cli.checks import MAX_DURATION_S, distinct_paths, duration_type, inpu
 from pengu.cli.gait import TELEMETRY_RATE_MAX_HZ
 from pengu.cli.ports import port_option
 
+#: Telemetry profiles (enum TelemetryProfile), lower case on the command line.
+PROFILES = ("default", "sysid")
+DEFAULT_RATE_HZ = 50
+
 #: Longest figure title `telemetry plot` takes (a longer one is a paste
 #: accident, and laying it out took matplotlib 26 s at 100,000 characters).
 MAX_TITLE_CHARS = 300
@@ -24,12 +28,19 @@ def telemetry() -> None:
               help="Log file to write (.plog).")
 @click.option("--duration", type=duration_type(), default=None, metavar="S",
               help=f"Seconds to record, at most {MAX_DURATION_S:.0f} (default: until Ctrl-C).")
-@click.option("--rate", type=click.IntRange(0, TELEMETRY_RATE_MAX_HZ), default=50, show_default=True,
-              help="Telemetry frames per second to ask the robot for.")
+@click.option("--rate", type=click.IntRange(0, TELEMETRY_RATE_MAX_HZ), default=None,
+              help="Telemetry frames per second to ask the robot for (default: 50; with --profile sysid the "
+                   f"control rate, {TELEMETRY_RATE_MAX_HZ}).")
+@click.option("--profile", type=click.Choice(PROFILES), default="default", show_default=True,
+              help="default: the telemetry frame. sysid: also, after each, a telemetry_sysid frame of the same "
+                   "tick (goals as written to the servos, Present Velocity, per-servo voltage and temperature, "
+                   "the tick count and clock) for `pengu sim fit` (docs/sim-to-real.md); the robot goes back to "
+                   "the default profile at the end.")
 @click.option("--start", "start_gait", is_flag=True,
               help="Start the gait once recording (and stop it at the end).")
 @click.option("--no-panel", is_flag=True, help="No live panel (it is off anyway when stderr is not a terminal).")
-def log(port: str, output: str, duration: float | None, rate: int, start_gait: bool, no_panel: bool) -> None:
+def log(port: str, output: str, duration: float | None, rate: int | None, profile: str, start_gait: bool,
+        no_panel: bool) -> None:
     """Record every frame with its host receive time to a crash-safe log.
 
     The link watchdog is fed while recording, so a running gait keeps
@@ -41,6 +52,10 @@ def log(port: str, output: str, duration: float | None, rate: int, start_gait: b
     The summary (printed, and the log's end note) counts the control ticks
     that ran past their period during the recording (loop_overruns of
     loop_ticks); any at all is also a warning line.
+
+    --profile sysid records what identification needs besides the default
+    frame, at the control rate unless --rate says otherwise: 235 bytes a tick
+    on USB at 100 Hz, within the board's link (docs/sim-to-real.md).
     """
     import json
 
@@ -48,6 +63,8 @@ def log(port: str, output: str, duration: float | None, rate: int, start_gait: b
     from pengu.telemetry.live import sigterm_as_interrupt
     from pengu.telemetry.logfile import LogWriter
 
+    if rate is None:
+        rate = TELEMETRY_RATE_MAX_HZ if profile == "sysid" else DEFAULT_RATE_HZ
     output_file("--output", output, devices=True)  # written in place, record by record
     sigterm_as_interrupt()
     # the output is probed (written and synced) before the robot is contacted: a full
@@ -55,7 +72,7 @@ def log(port: str, output: str, duration: float | None, rate: int, start_gait: b
     writer = LogWriter(output)
     try:
         path = resolve_port(port)
-        summary, client = _record(writer, path, duration, rate, start_gait, no_panel, output)
+        summary, client = _record(writer, path, duration, rate, start_gait, no_panel, output, profile)
     except BaseException:
         if not writer.started:      # the robot never answered: no log, not an empty one
             writer.discard()
@@ -66,7 +83,8 @@ def log(port: str, output: str, duration: float | None, rate: int, start_gait: b
     warn = overrun_warning(summary, "during the recording")
     if warn:
         click.secho(f"warning: {warn}", fg="yellow", err=True)
-    click.echo(json.dumps({"output": output, "telemetry_frames": summary.get("telemetry_frames", 0),
+    click.echo(json.dumps({"output": output, "profile": profile,
+                           "telemetry_frames": summary.get("telemetry_frames", 0),
                            "frames": c.frames, "lost_frames": c.lost_frames, "bad_frames": c.rx_errors,
                            "seconds": summary.get("seconds"), "last_state": summary.get("last_state"),
                            "loop_overruns": summary.get("loop_overruns"), "loop_ticks": summary.get("loop_ticks"),
@@ -74,7 +92,7 @@ def log(port: str, output: str, duration: float | None, rate: int, start_gait: b
 
 
 def _record(writer, path: str, duration: float | None, rate: int, start_gait: bool, no_panel: bool,
-            output: str):
+            output: str, profile: str = "default"):
     """Connect, write the log's header, record until the end; (summary, client)."""
     from pengu import __version__
     from pengu.cli.info import info_dict
@@ -87,12 +105,14 @@ def _record(writer, path: str, duration: float | None, rate: int, start_gait: bo
     with connect(path) as client:
         header = {"pengu_version": __version__, "schema_hash": f"0x{codec.SCHEMA_HASH:08X}",
                   "protocol_version": codec.PROTOCOL_VERSION, "port": path,
-                  "info": info_dict(path, client.info), "telemetry_rate_hz": rate}
+                  "info": info_dict(path, client.info), "telemetry_rate_hz": rate,
+                  "telemetry_profile": profile}
         writer.start(header)
         rec = Recorder(client, writer)
         summary: dict = {}
         try:
             client.keepalive(True)
+            client.command(g.SetTelemetryProfile(profile=g.TelemetryProfile[profile.upper()]))
             client.command(g.SetTelemetryRate(rate_hz=rate))
             if start_gait:
                 client.command(g.Start())
@@ -118,6 +138,11 @@ def _record(writer, path: str, duration: float | None, rate: int, start_gait: bo
                 except LinkError:
                     pass  # the link is the next thing to go; the watchdog stops it then
             raise
+        if profile != "default":
+            try:
+                client.command(g.SetTelemetryProfile(profile=g.TelemetryProfile.DEFAULT))
+            except LinkError:
+                pass  # the link is going; the robot boots with the default profile
         rec.note(event="end", **counters_note(client), **summary)
         rec.close()
     return summary, client

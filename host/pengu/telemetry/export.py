@@ -18,6 +18,18 @@ Columns, one row per telemetry frame, in this order:
   of world-from-torso), ``roll_est_rad``, ``roll_target_rad``.
 - ``fault_flags``, ``loop_overruns``, ``vel_clip_count``, ``rx_errors``.
 
+A log recorded with the SYSID telemetry profile (``pengu telemetry log --profile
+sysid``) has, after each telemetry frame, a ``telemetry_sysid`` frame of the same
+tick; its values are added to that frame's row (:func:`sysid_columns`; NaN, or -1
+for the integer columns, where a row's sysid frame was lost). A log without them
+gets exactly the columns above:
+
+- ``tick`` (control ticks since boot), ``tick_us`` (the board's microsecond clock);
+- for each joint ``servo_goal_<joint>_rad`` (the Goal Position written to the
+  servo, servo side; NaN with torque off), ``vel_<joint>_rad_s`` (Present
+  Velocity, joint side), ``servo_voltage_<joint>_v``, ``servo_temperature_<joint>_c``;
+- ``torque_mask``, ``ok_mask`` (bit j: joint j).
+
 Frames that fail to decode (they cannot: the recorder stores only frames the
 parser accepted, but a file could be edited) are counted, never guessed.
 """
@@ -44,6 +56,16 @@ def columns() -> list[str]:
     return cols
 
 
+def sysid_columns() -> list[str]:
+    cols = ["tick", "tick_us"]
+    for j in JOINTS:
+        cols += [f"servo_goal_{j}_rad", f"vel_{j}_rad_s", f"servo_voltage_{j}_v", f"servo_temperature_{j}_c"]
+    return cols + ["torque_mask", "ok_mask"]
+
+
+SYSID_INT_COLUMNS = ("tick", "tick_us", "torque_mask", "ok_mask")
+
+
 def load(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
     """(columns, meta) of a log; meta has header, truncated, counts, notes."""
     from pengu import _shim
@@ -59,6 +81,8 @@ def load(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
     prev_seq = None
     bad = 0
     events = []
+    sysid: dict[int, object] = {}  # telemetry row -> its telemetry_sysid frame
+    last_ms = None
     for rec in reader.frames(Kind.RX):
         body = rec.data
         if len(body) < 3:
@@ -79,8 +103,14 @@ def load(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
             events.append({"host_time_s": rec.host_time_s - t0_host, "fw_time_s": msg.time_ms / 1000,
                            "kind": g.EventKind(msg.kind).name, "from": g.State(msg.state_from).name,
                            "to": g.State(msg.state_to).name, "fault_flags": msg.fault_flags})
+        if isinstance(msg, g.TelemetrySysid):
+            row = len(rows["t_s"]) - 1
+            if row >= 0 and msg.time_ms == last_ms and row not in sysid:  # the frame of the row's tick
+                sysid[row] = msg
+            continue
         if not isinstance(msg, g.Telemetry):
             continue
+        last_ms = msg.time_ms
         if first_ms is None:
             first_ms = msg.time_ms
         r = rows
@@ -121,11 +151,29 @@ def load(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
             out[c] = np.array(v, dtype=np.int64)
         else:
             out[c] = np.array(v, dtype=np.float64)
+    if sysid:
+        out.update(_sysid_arrays(sysid, len(out["t_s"])))
     meta = {"header": reader.header, "truncated": reader.truncated, "trailing_bytes": reader.trailing_bytes,
             "records": len(reader.records), "telemetry_frames": len(out["t_s"]), "undecodable": bad,
             "lost_frames": int(out["lost_before"].sum()) if len(out["t_s"]) else 0,
-            "events": events, "notes": reader.notes(), "bad_notes": reader.bad_notes}
+            "events": events, "notes": reader.notes(), "bad_notes": reader.bad_notes,
+            "sysid_frames": len(sysid)}
     return out, meta
+
+
+def _sysid_arrays(sysid: dict, n: int) -> dict[str, np.ndarray]:
+    out = {c: (np.full(n, -1, np.int64) if c in SYSID_INT_COLUMNS else np.full(n, np.nan)) for c in sysid_columns()}
+    for row, m in sysid.items():
+        out["tick"][row] = m.tick
+        out["tick_us"][row] = m.tick_us
+        out["torque_mask"][row] = m.torque_mask
+        out["ok_mask"][row] = m.ok_mask
+        for i, j in enumerate(JOINTS):
+            out[f"servo_goal_{j}_rad"][row] = m.servo_goal_rad[i]
+            out[f"vel_{j}_rad_s"][row] = m.vel_rad_s[i]
+            out[f"servo_voltage_{j}_v"][row] = m.servo_voltage_v[i]
+            out[f"servo_temperature_{j}_c"][row] = m.servo_temperature_c[i]
+    return out
 
 
 def write_csv(cols: dict[str, np.ndarray], path: str | Path) -> None:

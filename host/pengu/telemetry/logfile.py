@@ -12,7 +12,11 @@ Format (``.plog``, little-endian)::
 Record kinds:
 
 - ``HEADER`` (0), first record: UTF-8 JSON ``{"format": 1, "pengu_version",
-  "schema_hash", "protocol_version", "port", "started_unix_s", "started_iso"}``.
+  "schema_hash", "protocol_version", "port", "started_unix_s", "started_iso"}``;
+  `pengu telemetry log` adds ``info`` (the robot's, as `pengu info --json`),
+  ``telemetry_rate_hz`` and ``telemetry_profile`` (``default`` or ``sysid``: with
+  ``sysid`` each telemetry frame is followed by a ``telemetry_sysid`` frame of the
+  same tick, recorded like any frame).
 - ``RX`` (1): one frame as received from the robot, the COBS-decoded frame
   body ``msg_id seq payload crc`` exactly as it came off the wire (its CRC is
   kept, so a reader re-checks it with the codec; nothing is decoded at
