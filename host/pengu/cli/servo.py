@@ -33,9 +33,9 @@ def _servo_port(port: str) -> str:
     raise PortError(f"several U2D2 adapters: {', '.join(p.device for p in adapters)}; choose with --port")
 
 
-def servo_port_option(func):
+def servo_port_option(func, help_text: str = "Port of the U2D2 servo adapter (default $PENGU_SERVO_PORT, else auto)."):
     return click.option("--port", "-p", envvar="PENGU_SERVO_PORT", default="auto", show_default=True,
-                        help="Port of the U2D2 servo adapter (default $PENGU_SERVO_PORT, else auto).")(func)
+                        help=help_text)(func)
 
 
 def _baud_rate(ctx, param, value):
@@ -153,8 +153,14 @@ def _robot_behind(port: str) -> bool:
         return False
 
 
+def _check_port_option(func):
+    return servo_port_option(func, "Port of the U2D2 servo adapter, or of the robot (its board, or the pty of "
+                                   "`pengu sim serve`; see --via). Default $PENGU_SERVO_PORT, else auto: the one "
+                                   "U2D2 (with --via robot: $PENGU_PORT, else the one MKR WiFi 1010).")
+
+
 @servo.command()
-@servo_port_option
+@_check_port_option
 @baud_option(1_000_000)
 @click.option("--via", type=click.Choice(VIA), default="auto", show_default=True,
               help="How to reach the servos: a U2D2 on --port, or the robot's board on --port (its firmware "

@@ -34,8 +34,8 @@ def telemetry() -> None:
 @click.option("--profile", type=click.Choice(PROFILES), default="default", show_default=True,
               help="default: the telemetry frame. sysid: also, after each, a telemetry_sysid frame of the same "
                    "tick (goals as written to the servos, Present Velocity, per-servo voltage and temperature, "
-                   "the tick count and clock) for `pengu sim fit` (docs/sim-to-real.md); the robot goes back to "
-                   "the default profile at the end.")
+                   "the tick count and clock) for system identification (docs/sim-to-real.md); the robot goes "
+                   "back to the default profile at the end.")
 @click.option("--start", "start_gait", is_flag=True,
               help="Start the gait once recording (and stop it at the end).")
 @click.option("--no-panel", is_flag=True, help="No live panel (it is off anyway when stderr is not a terminal).")
