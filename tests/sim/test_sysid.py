@@ -285,3 +285,39 @@ def test_outputs_are_written_all_or_nothing(tmp_path, monkeypatch):
         write_log(log, [(0.0, b"\x01\x00\x00")], [(0.0, Boom(b"x"))])
     assert log.read_bytes() == b"old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.plog", "servo.json"]
+
+
+def test_a_sysid_profile_log_carries_velocity_and_the_servo_goals_and_replays_as_the_default(logs, tmp_path):
+    """SITL logging with the SYSID telemetry profile (`telemetry log --profile sysid`): Present
+    Velocity from the model's joint velocity sensors, the goals as written to the servos, the tick
+    clock; the same session's replay is unchanged by the extra frames."""
+    from pengu.telemetry.export import load
+    from pengu_sim.model import NEUTRAL_GOALS_RAD
+    from pengu_sim.sysid.excite import stand_program
+    from pengu_sim.sysid.logdata import load_log
+    from pengu_sim.sysid.replay import replay
+    from pengu_sim.sysid.servo import ServoParams, build_servo_model
+    from pengu_sim.sysid.session import ServoPlant, host_script, run_session, write_log
+
+    cmds, dur = stand_program(step_s=1.0)
+    plant = ServoPlant(ServoParams.from_model(build_servo_model()), seed=5, initial_pos_rad=NEUTRAL_GOALS_RAD)
+    rx, tx = run_session(plant, host_script(cmds, end_s=dur, profile="sysid"), dur)
+    path = tmp_path / "sysid.plog"
+    write_log(path, rx, tx, profile="sysid")
+    cols, meta = load(path)
+    assert meta["header"]["telemetry_profile"] == "sysid"
+    assert meta["sysid_frames"] == meta["telemetry_frames"] and meta["lost_frames"] == 0
+    assert np.all(np.diff(cols["tick"]) == 1) and np.all(np.diff(cols["tick_us"]) == 10_000)
+    on = cols["torque_mask"] == 31
+    t = cols["fw_time_s"]
+    for j in ("torso_roll", "hip_l", "hip_r", "leg_l", "leg_r"):
+        assert np.allclose(cols[f"servo_goal_{j}_rad"][on], cols[f"goal_{j}_rad"][on], atol=1e-6)
+        # Present Velocity against the central difference of the present position (4096 ticks, 10 ms)
+        vel, pos = cols[f"vel_{j}_rad_s"], cols[f"pos_{j}_rad"]
+        diff = (pos[2:] - pos[:-2]) / (t[2:] - t[:-2])
+        moving = on[1:-1]
+        assert np.sqrt(np.mean((vel[1:-1][moving] - diff[moving]) ** 2)) < 0.35 * np.sqrt(np.mean(diff[moving] ** 2))
+    assert np.ptp(cols["vel_leg_l_rad_s"][on]) > 2.0
+    a = replay(load_log(logs["nominal"]), fixed_base=True, seed=7)
+    b = replay(load_log(path), fixed_base=True, seed=7)
+    assert a["joints"] == b["joints"]

@@ -200,8 +200,12 @@ def _before_after(logs, params, plots_dir: str, config: str, mu: float) -> list[
 @click.option("--config", default="C6", show_default=True, type=_CONFIGS, help="Robot configuration.")
 @click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True,
               help="Seed of the simulated IMU's noise and clock phase.")
+@click.option("--profile", type=click.Choice(("default", "sysid")), default="default", show_default=True,
+              help="Telemetry profile, as `pengu telemetry log --profile`: sysid adds a telemetry_sysid frame "
+                   "after each telemetry frame.")
 def synth_log(out: str, kp_scale: float, damping_scale: float, armature_scale: float, frictionloss_nm: float,
-              delay_ms: float, torque_limit_nm: float, step_s: float, config: str, seed: int) -> None:
+              delay_ms: float, torque_limit_nm: float, step_s: float, config: str, seed: int,
+              profile: str = "default") -> None:
     """Write a synthetic stand log: the firmware core + a perturbed model, as SITL logs.
 
     The in-process equivalent of `pengu sim serve` (fixed base) recorded by
@@ -221,10 +225,10 @@ def synth_log(out: str, kp_scale: float, damping_scale: float, armature_scale: f
     truth.check("perturbed servo parameters")
     cmds, dur = stand_program(step_s=step_s)
     plant = ServoPlant(truth, config=config, fixed_base=True, seed=seed, initial_pos_rad=NEUTRAL_GOALS_RAD)
-    rx, tx = run_session(plant, host_script(cmds, end_s=dur), dur)
+    rx, tx = run_session(plant, host_script(cmds, end_s=dur, profile=profile), dur)
     note = {"event": "synthetic", "generator": "pengu sim synth-log", "config": config, "seed": seed,
             "fixed_base": True, "truth": truth.to_dict()}
-    write_log(out, rx, tx, note=note)
+    write_log(out, rx, tx, note=note, profile=None if profile == "default" else profile)
     click.echo(f"wrote {out}: {dur:.1f} s, {sum(1 for _ in rx)} frames from the firmware; truth kp "
                f"{truth.kp[0]:.3g} N·m/rad, damping {truth.damping[0]:.4g} N·m·s/rad, armature "
                f"{truth.armature[0]:.3g} kg·m², frictionloss {truth.frictionloss[0]:.3g} N·m, delay "

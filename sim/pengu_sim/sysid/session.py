@@ -102,7 +102,7 @@ class ServoPlant:
         # Present Current as the XM430 reports it: whole units of 2.69 mA
         current = np.round(r.current_a / CURRENT_LSB_A) * CURRENT_LSB_A
         return {"quat": r.quat_wxyz, "gyro_rad_s": r.gyro_rad_s, "pos_rad": r.pos_rad,
-                "current_a": current, "bus_voltage_v": float(r.voltage_v),
+                "vel_rad_s": r.vel_rad_s, "current_a": current, "bus_voltage_v": float(r.voltage_v),
                 "temperature_c": r.temperature_c}
 
 
@@ -185,15 +185,21 @@ def run_session(plant, host_frames, duration_s: float, t0_s: float = 0.0, hold_i
 
 # -- a scripted host and the log it would have written --------------------------------------------
 
-def host_script(commands, heartbeat_s: float = 0.25, end_s: float | None = None, rate_hz: int = 100):
+def host_script(commands, heartbeat_s: float = 0.25, end_s: float | None = None, rate_hz: int = 100,
+                profile: str = "default"):
     """(t_s, body) frames of a host that sends hello, telemetry at rate_hz, the given
     (t_s, message) commands and a heartbeat every heartbeat_s (the link watchdog's
-    default is 1 s), as `pengu telemetry log` with `pengu gait ...` would."""
+    default is 1 s), as `pengu telemetry log` with `pengu gait ...` would. With
+    ``profile="sysid"`` it asks for the SYSID telemetry profile first (`telemetry log
+    --profile sysid`); the default profile's frames are those of a log recorded
+    before there were profiles."""
     from pengu.protocol import codec
     from pengu.protocol import generated as g
 
     msgs = [(0.0, g.Hello(protocol_version=codec.PROTOCOL_VERSION, schema_hash=codec.SCHEMA_HASH)),
             (0.02, g.SetTelemetryRate(rate_hz=rate_hz))]
+    if profile != "default":
+        msgs.append((0.01, g.SetTelemetryProfile(profile=g.TelemetryProfile[profile.upper()])))
     msgs += list(commands)
     last = max(t for t, _ in msgs) if end_s is None else end_s
     msgs += [(t, g.Heartbeat()) for t in np.arange(heartbeat_s, last + 1e-9, heartbeat_s)]
@@ -205,7 +211,7 @@ def host_script(commands, heartbeat_s: float = 0.25, end_s: float | None = None,
 
 
 def write_log(path, rx, tx, *, started_unix_s: float | None = None, note: dict | None = None,
-              usb_latency_s: float = SYNTH_USB_LATENCY_S) -> None:
+              usb_latency_s: float = SYNTH_USB_LATENCY_S, profile: str | None = None) -> None:
     """Write a session as a .plog, the way `pengu telemetry log` records one:
     host times = start + tick time (+ the USB latency for frames received)."""
     import pengu
@@ -216,6 +222,8 @@ def write_log(path, rx, tx, *, started_unix_s: float | None = None, note: dict |
     header = {"pengu_version": pengu.__version__ if hasattr(pengu, "__version__") else "0",
               "schema_hash": f"{codec.SCHEMA_HASH:08x}", "protocol_version": codec.PROTOCOL_VERSION,
               "port": "(in-process SITL)", "started_unix_s": t0}
+    if profile is not None:
+        header["telemetry_profile"] = profile
     records = [(t0 + t, Kind.TX, b) for t, b in tx] + [(t0 + t + usb_latency_s, Kind.RX, b) for t, b in rx]
     records.sort(key=lambda r: r[0])
     from pengu.files import atomic_output
