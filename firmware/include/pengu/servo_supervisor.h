@@ -31,7 +31,10 @@
 //   torque on is a servo error. Torque-on clears a trip and rewrites Profile
 //   Velocity (a trip zeroes it) before the goals, then turns torque on.
 // - Actuators: torque off first, as a sync write (no reply to wait for),
-//   repeated on the next cycles; goals as one sync write.
+//   repeated on the next cycles; goals as one sync write. Torque-on, Profile
+//   Velocity and goals go to usable servos only; read() reports the others in
+//   ServoSample::unusable_mask, which the Robot takes as a servo error in the
+//   same tick (torque on never waits kMissTicks for a servo that is not there).
 // Every call has a timeout budget (the constants below) and its return code
 // goes through the error policy (pengu/error_policy.h).
 #pragma once
@@ -74,6 +77,8 @@ public:
                  const float goal_servo_rad[kNumJoints], uint32_t profile_velocity);
     // clear_fault: REBOOT every servo in shutdown; the scan configures it again.
     uint8_t reboot_shutdown(hal::ServoBus& bus);
+    // A host's servo_read / servo_write (torque off only; see servo_supervisor.cpp).
+    void access(hal::ServoBus& bus, const ServoRequest& q, ServoAccessResult& r);
 
     uint8_t usable_mask() const;
     // What configure read from a servo (0 before): Firmware Version, Velocity Limit, Shutdown.
