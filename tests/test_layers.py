@@ -3,7 +3,10 @@ module (module level and inside functions alike):
 
 - the command line is the top: no library module imports ``pengu.cli`` (the file
   guards they share are ``pengu.files``); only command modules do;
-- the host package's parts import each other without a cycle.
+- the host package's parts import each other without a cycle;
+- so do the simulation package's (``pengu_sim``): the column registry sits beside
+  the runner (pengu_sim.columns), the seeded noise below the sensor models
+  (pengu_sim.seeded), the GPU bench with the other benches (pengu_sim.bench).
 """
 from __future__ import annotations
 
@@ -15,7 +18,14 @@ HOST = ROOT / "host" / "pengu"
 SIM = ROOT / "sim" / "pengu_sim"
 
 #: simulation modules that are commands (click), beside the ones named cli*.py
-SIM_COMMAND_MODULES = {"backends/warp_bench.py"}
+SIM_COMMAND_MODULES = {"bench/warp.py"}
+#: import edges that close a cycle today, each with the reason it is still there; the set is exact
+#: (an edge that no longer exists fails the test, so that it is taken off)
+KNOWN_SIM_CYCLE_EDGES = {
+    # electrical.py reads JOINTS from pengu_sim.model, whose variants import electrical: the
+    # electrical model is being changed beside this; it should read pengu.constants.JOINTS
+    ("pengu_sim.electrical", "pengu_sim.model"),
+}
 
 
 def module_name(path: Path) -> str:
@@ -125,6 +135,18 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 def test_the_host_package_has_no_import_cycle():
     assert cycles(_graph("pengu")) == []
+
+
+def test_the_simulation_package_has_no_import_cycle():
+    graph = _graph("pengu_sim")
+    present = {(a, b) for a, b in KNOWN_SIM_CYCLE_EDGES if b in graph.get(a, set())}
+    assert present == KNOWN_SIM_CYCLE_EDGES, f"known cycle edges gone, take them off: {KNOWN_SIM_CYCLE_EDGES - present}"
+    for a, b in KNOWN_SIM_CYCLE_EDGES:
+        graph[a].discard(b)
+    assert cycles(graph) == []
+    # the old registry's place: the runner's parts importing the sweep again closes a cycle
+    graph.setdefault("pengu_sim.gait_check", set()).add("pengu_sim.sweep")
+    assert any("pengu_sim.sweep" in c and "pengu_sim.runner" in c for c in cycles(graph))
 
 
 def test_the_cycle_finder_finds_a_planted_cycle():

@@ -106,7 +106,7 @@ class Bno055Batch:
     """
 
     def __init__(self, imu: Bno055, n: int, dt_s: float, seed: int = 0, streams: np.ndarray | None = None):
-        from pengu_sim.sensors import _splitmix64
+        from pengu_sim.seeded import splitmix64
 
         self.imu = imu
         self.n = n
@@ -117,7 +117,7 @@ class Bno055Batch:
         self.delay = max(1, int(round((imu.fusion_delay_s + imu.i2c_read_s) / dt_s)))
         if imu.phase_s is None:
             with np.errstate(over="ignore"):
-                h = _splitmix64(self.streams ^ _splitmix64(np.uint64(self.seed & 0xFFFFFFFFFFFFFFFF)
+                h = splitmix64(self.streams ^ splitmix64(np.uint64(self.seed & 0xFFFFFFFFFFFFFFFF)
                                                            + np.uint64(_PHASE_SALT)))
             self.phase = (h % np.uint64(self.period)).astype(np.int64)
         else:
@@ -153,7 +153,7 @@ class Bno055Batch:
 
     def _noise_of(self, ids: np.ndarray, j: np.ndarray) -> np.ndarray:
         """(len(ids), 6) standard normals of output sample j of each robot (quat 3, gyro 3)."""
-        from pengu_sim.sensors import hash_normal
+        from pengu_sim.seeded import hash_normal
 
         j0 = self._noise_j0[ids]
         miss = (j0 < 0) | (j < j0) | (j >= j0 + NOISE_BLOCK)

@@ -17,7 +17,7 @@ SIM_COMMANDS: dict[str, tuple[str, str]] = {
     "compare-hardware": ("pengu_sim.report.cli:compare_hardware",
                          "The study's hardware table (mu 0.12) beside the sweep's top 5 %, with ratios."),
     "bench": ("pengu_sim.bench:bench", "Runner throughput against bare MuJoCo stepping."),
-    "bench-warp": ("pengu_sim.backends.warp_bench:bench_warp", "Warp backend (GPU) rollouts/s and paper-grid GPU-hours."),
+    "bench-warp": ("pengu_sim.bench.warp:bench_warp", "Warp backend (GPU) rollouts/s and paper-grid GPU-hours."),
     "serve": ("pengu_sim.sitl.cli:serve", "SITL: the firmware core + MuJoCo behind a pseudo-terminal."),
     "replay": ("pengu_sim.sysid.cli:replay", "Replay a telemetry log through the firmware core: sim against robot."),
     "fit": ("pengu_sim.sysid.cli:fit", "Identify the servo model from telemetry logs (mujoco.sysid)."),

@@ -63,7 +63,7 @@ from __future__ import annotations
 import numpy as np
 
 from pengu.errors import SimError
-from pengu_sim.sweep.columns import GAIT_CHECK_COLUMNS as _REGISTERED
+from pengu_sim.columns import GAIT_CHECK_COLUMNS as _REGISTERED
 
 #: per-foot contact-force sensors (contact, data="force", reduce="netforce": world-frame net force on the foot)
 FORCE_SENSORS = ("foot_l_force", "foot_r_force")
@@ -72,7 +72,7 @@ SINGLE_LOAD_SHARE = 0.8
 #: ... of a total normal force of at least this fraction of the robot's weight (not an impact or a hop)
 MIN_LOAD_FRAC = 0.3
 
-GAIT_CHECK_COLUMNS = tuple(_REGISTERED)   # names and types: pengu_sim.sweep.columns
+GAIT_CHECK_COLUMNS = tuple(_REGISTERED)   # names and types: pengu_sim.columns
 
 
 def lowest_point(kind: str, size: np.ndarray, pos: np.ndarray, mat: np.ndarray) -> np.ndarray:

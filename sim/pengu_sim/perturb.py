@@ -53,11 +53,11 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from pengu_sim.sweep.columns import PERTURB_COLUMNS as _REGISTERED
+from pengu_sim.columns import PERTURB_COLUMNS as _REGISTERED
 
 PERTURB_MODES = ("gait_start", "reset", "off")
 _SALT = 0x9E27B
-PERTURB_COLUMNS = tuple(_REGISTERED)   # names and types: pengu_sim.sweep.columns
+PERTURB_COLUMNS = tuple(_REGISTERED)   # names and types: pengu_sim.columns
 
 
 @dataclass(frozen=True)
@@ -78,7 +78,7 @@ class PosePerturbation:
 
 def draw(p: PosePerturbation, seed: int, streams: np.ndarray) -> dict:
     """Per-rollout values (rad): roll, pitch, yaw (n,) and joints (n, len(p.joints))."""
-    from pengu_sim.sensors import hash_uniform
+    from pengu_sim.seeded import hash_uniform
 
     u = hash_uniform(int(seed) ^ _SALT, streams, 0, 3 + len(p.joints))
     return dict(roll=math.radians(p.root_roll_deg) * u[:, 0], pitch=math.radians(p.root_pitch_deg) * u[:, 1],

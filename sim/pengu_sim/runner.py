@@ -116,7 +116,7 @@ from pengu_sim.rollout.decide import Books, HeadingTurn, decide, early_stop as s
 from pengu_sim.rollout.measure import Meters
 from pengu_sim.rollout.settle import STATE_FIELDS, SharedSettle
 from pengu_sim.schedule import TickSchedule
-from pengu_sim.sweep.columns import EXTRA_COLUMNS as REGISTERED_EXTRA, RUNNER_COLUMNS
+from pengu_sim.columns import EXTRA_COLUMNS as REGISTERED_EXTRA, RUNNER_COLUMNS
 
 __all__ = ["COLUMNS", "CHUNK", "Criteria", "DECIDED_FLIGHT_S", "EXTRA_COLUMNS", "IMU_MODELS", "STATE_FIELDS",
            "VELOCITY_READINGS", "build_rollout_model", "rollout_batch", "rollout_conditions"]
@@ -136,7 +136,7 @@ BNO055 = Bno055()
 POSE_PERTURBATION = PosePerturbation()
 
 
-#: the columns rollout_batch returns, in order (pengu_sim.sweep.columns is their registry)
+#: the columns rollout_batch returns, in order (pengu_sim.columns is their registry)
 COLUMNS = tuple(RUNNER_COLUMNS)
 EXTRA_COLUMNS = tuple(REGISTERED_EXTRA)
 

@@ -571,7 +571,7 @@ def stubbed():
     """Replace every entry point that would start real work by a Reached raiser."""
     import pengu.analysis.table as table
     import pengu.analysis.trial as trial
-    import pengu_sim.backends.warp_bench as warp_bench
+    import pengu_sim.bench.warp as warp_bench
     import pengu_sim.bench as bench
     import pengu_sim.model as model
     import pengu_sim.render as render

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pengu_sim.bno055 import Bno055, Bno055Batch
-from pengu_sim.sensors import stream_ids
+from pengu_sim.seeded import stream_ids
 
 QUIET = dict(orientation_noise_deg=0.0, gyro_noise_density_deg_s_rthz=0.0)
 
@@ -140,7 +140,7 @@ def test_the_noise_drawn_in_blocks_is_the_noise_of_one_draw_per_read():
     """Bno055Batch draws NOISE_BLOCK output samples of noise at once per robot: the same
     numbers, bit for bit, as one hash_normal draw per read, whichever robots are read."""
     from pengu_sim.bno055 import _NOISE_SALT, NOISE_BLOCK, Bno055, Bno055Batch
-    from pengu_sim.sensors import hash_normal
+    from pengu_sim.seeded import hash_normal
 
     b = Bno055Batch(Bno055(), 7, 0.001, seed=3, streams=np.arange(7, dtype=np.uint64) * 977)
     for step in range(0, 30 * NOISE_BLOCK, 10):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pengu_sim.perturb import PosePerturbation, apply, draw
-from pengu_sim.sensors import stream_ids
+from pengu_sim.seeded import stream_ids
 
 
 def test_draw_is_seeded_bounded_and_per_row():

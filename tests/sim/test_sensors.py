@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from pengu_sim.model import NEUTRAL_GOALS_RAD
-from pengu_sim.sensors import (RAD_PER_TICK, SensorNoise, SimRobot, hash_normal, quantize_rad, stream_ids)
+from pengu_sim.seeded import hash_normal, stream_ids
+from pengu_sim.sensors import RAD_PER_TICK, SensorNoise, SimRobot, quantize_rad
 
 
 def test_simrobot_stands_and_reads():

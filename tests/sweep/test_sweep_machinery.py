@@ -14,7 +14,7 @@ import pytest
 
 from pengu.errors import SimError
 from pengu_sim.sweep import store
-from pengu_sim.sweep.columns import COLUMNS, KEY_COLUMNS
+from pengu_sim.columns import COLUMNS, KEY_COLUMNS
 from pengu_sim.sweep.engine import SweepSpec, run_sweep
 from pengu_sim.sweep.grid import PRESETS
 

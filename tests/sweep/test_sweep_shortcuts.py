@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from pengu_sim.sweep import store
-from pengu_sim.sweep.columns import COLUMNS
+from pengu_sim.columns import COLUMNS
 
 from .conftest import pengu
 

@@ -88,7 +88,8 @@ def build_chunk(model, cfg, inputs: ChunkInputs, cr: Criteria, sched: TickSchedu
     from pengu_sim import perturb
     from pengu_sim.backends import make_batch
     from pengu_sim.model import NEUTRAL_GOALS_RAD
-    from pengu_sim.sensors import BatchSensors, SensorLayout, stream_ids
+    from pengu_sim.seeded import stream_ids
+    from pengu_sim.sensors import BatchSensors, SensorLayout
 
     f, ph, la, ha, ho = inputs.f, inputs.ph, inputs.la, inputs.ha, inputs.ho
     n = inputs.n

@@ -22,7 +22,7 @@ import numpy as np
 from pengu.errors import InvalidValue, SimError
 
 from . import evaluator as ev
-from .columns import COLUMNS, coerce
+from pengu_sim.columns import COLUMNS, coerce
 from .grid import Grid, Unit, split_batches
 from .robust import robust_plane
 from . import shortcuts as sc

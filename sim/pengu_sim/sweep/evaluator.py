@@ -11,8 +11,8 @@ Versions recorded in the manifest (a folder is refused when they differ):
 - ``code_version``: pengu's version + a hash of every source that decides a
   row: the runner and model code (pengu_sim/*.py except CLIs, report, render,
   mocap export, SITL and bench; pengu_sim/model/ without its docs), the
-  compiled firmware core (pengu._shim), and the sweep's own row code
-  (columns, robust, shortcuts).  A module may instead define
+  compiled firmware core (pengu._shim), the column registry (pengu_sim.columns)
+  and the sweep's own row code (robust, shortcuts).  A module may instead define
   ``CODE_VERSION`` (str) or ``code_version()``.
 - ``model_hash``: `pengu_sim.model.model_hash()` when it exists, else a hash
   of the files under pengu_sim/model/.
@@ -37,7 +37,7 @@ SIM_ROOT = Path(__file__).resolve().parents[1]  # …/pengu_sim
 _NOT_ROW_CODE = {"report", "sitl", "bench", "cli.py", "cli_run.py", "sweep", "__pycache__",
                  "render.py", "mocap_export.py", "versions.py", "sysid"}
 _NOT_ROW_SUFFIXES = {".pyc", ".md", ".png", ".txt"}
-_SWEEP_ROW_CODE = ("columns.py", "robust.py", "shortcuts.py")
+_SWEEP_ROW_CODE = ("robust.py", "shortcuts.py")
 
 
 def _module_name(spec: str) -> str:
@@ -196,7 +196,7 @@ def code_version(spec: str) -> str:
         return str(mod.code_version())
     files = _row_code_files()
     if spec != REAL:
-        files = [Path(mod.__file__)] + [SIM_ROOT / "sweep" / n for n in _SWEEP_ROW_CODE]
+        files = [Path(mod.__file__), SIM_ROOT / "columns.py"] + [SIM_ROOT / "sweep" / n for n in _SWEEP_ROW_CODE]
     shim = _shim_file()
     if shim is not None and spec == REAL:
         files.append(shim)

@@ -42,7 +42,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import evaluator as ev
-from .columns import COLUMNS, EXTRA_COLUMNS
+from pengu_sim.columns import COLUMNS, EXTRA_COLUMNS
 
 VELOCITY = "velocity_criterion"
 SHARED_SETTLE = "shared_settle"

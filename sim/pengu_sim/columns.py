@@ -5,6 +5,8 @@ which are kept (after the fixed ones, in name order). The registered extra
 columns (``EXTRA_COLUMNS``: the runner's extras, the gait check and the pose
 perturbation) get their types fixed too. This is the only list of column names:
 the runner, pengu_sim.gait_check and pengu_sim.perturb take theirs from here.
+It sits beside the runner, below the sweep, so that the runner's parts never
+import the sweep (tests/test_layers.py).
 """
 from __future__ import annotations
 

@@ -86,7 +86,8 @@ def size_rate(n: int, device: str, seconds: float, config: str, mu: float, seed:
 
     from pengu_sim.bench import sample_controllers
     from pengu_sim.configs import ROLLOUT_S, SETTLE_S
-    from pengu_sim.runner import _control_rate_hz, rollout_batch
+    from pengu_sim.runner import rollout_batch
+    from pengu_sim.schedule import trial_schedule
 
     keep: list = []
     inputs = {k: np.asarray(v) for k, v in sample_controllers(n, seed).items()}
@@ -97,14 +98,14 @@ def size_rate(n: int, device: str, seconds: float, config: str, mu: float, seed:
     bt = keep[0]
     starts = np.asarray(bt.call_starts)
     tick = np.diff(starts)                                    # one control tick, host work included
-    dtc = 1.0 / _control_rate_hz()
-    k_settle = int(round(SETTLE_S / dtc))
+    sched = trial_schedule()                                  # the runner's ticks (pengu_sim.schedule)
+    dtc, k_settle = sched.dtc_s, sched.k_settle
     settle_ticks = tick[1:k_settle]                           # the first one also captured the graph
     gait_ticks = tick[k_settle + 1:]
     settle_tick_s = float(np.median(settle_ticks)) if settle_ticks.size else float("nan")
     gait_tick_s = float(np.median(gait_ticks)) if gait_ticks.size else settle_tick_s
     n_gait_run = max(len(starts) - k_settle, 0)
-    n_gait_full = int(round(ROLLOUT_S / dtc))
+    n_gait_full = sched.n_w
     post_s = max(t0 + wall - starts[-1] - gait_tick_s, 0.0)    # metrics after the last tick
     full_s = wall + (n_gait_full - n_gait_run) * gait_tick_s + post_s * (ROLLOUT_S / max(seconds, dtc) - 1.0)
     device_s, transfer_s = bt.timing["device_s"], bt.timing["transfer_s"]
@@ -113,7 +114,7 @@ def size_rate(n: int, device: str, seconds: float, config: str, mu: float, seed:
         "rollouts_per_s_measured": round(n / wall, 2),
         "settle_tick_ms": round(1e3 * settle_tick_s, 3), "gait_tick_ms": round(1e3 * gait_tick_s, 3),
         "full_trial_s": round(full_s, 2), "rollouts_per_s": round(n / full_s, 2),
-        "world_steps_per_s": round(n * len(starts) * 10 / wall, 1),
+        "world_steps_per_s": round(n * len(starts) * sched.sub / wall, 1),
         "device_frac": round(device_s / wall, 3), "transfer_frac": round(transfer_s / wall, 3),
         "host_frac": round(1.0 - (device_s + transfer_s) / wall, 3),
         "fell": int(np.asarray(rows["fell"]).sum()), "success": int(np.asarray(rows["success"]).sum()),
