@@ -13,8 +13,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from pengu import constants as C
+
 # the firmware's default gait: robust in C1 and C4 at mu = 0.1 and 0.5 (docs/walkers.md)
-GAIT = dict(f_hz=1.6, hip_phase_deg=240.0, leg_amp_deg=70.0, hip_amp_deg=12.0, hip_offset_deg=30.0)
+GAIT = dict(f_hz=C.DEFAULT_FREQ_HZ, hip_phase_deg=C.DEFAULT_HIP_PHASE_DEG, leg_amp_deg=C.DEFAULT_LEG_AMP_DEG,
+            hip_amp_deg=C.DEFAULT_HIP_AMP_DEG, hip_offset_deg=C.DEFAULT_HIP_OFFSET_DEG)
 CELLS = [("C1", 0.1), ("C4", 0.1), ("C1", 0.5), ("C4", 0.5)]
 REPEATS = 2
 OUT = Path(__file__).resolve().parent / "sim_trials"

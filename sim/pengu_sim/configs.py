@@ -10,11 +10,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from pengu import study
 from pengu.constants import GAIT_CODES
 from pengu.errors import InvalidValue
 
-TOTAL_MASS_KG = 2.29          # docs/DESIGN.md §1, every configuration
-HIP_AXIS_HEIGHT_M = 0.150     # neutral standing pose, floor to hip axis
+TOTAL_MASS_KG = study.TOTAL_MASS_KG          # docs/DESIGN.md §1, every configuration
+HIP_AXIS_HEIGHT_M = study.HIP_AXIS_HEIGHT_M  # neutral standing pose, floor to hip axis
 TIMESTEP_S = 0.001            # physics step (docs/DESIGN.md §3)
 SETTLE_S = 2.0                # settle before the rollout (docs/DESIGN.md §3)
 ROLLOUT_S = 13.0              # the deterministic rollout after the settle
@@ -40,14 +41,7 @@ class Config:
         return GAIT_CODES[self.gait]
 
 
-CONFIGS: dict[str, Config] = {
-    "C1": Config("C1", "U", 1.05),
-    "C2": Config("C2", "U", 1.20),
-    "C3": Config("C3", "U", 1.31),
-    "C4": Config("C4", "R", 1.05),
-    "C5": Config("C5", "R", 1.20),
-    "C6": Config("C6", "R", 1.31),
-}
+CONFIGS: dict[str, Config] = {name: Config(name, gait, ratio) for name, (gait, ratio) in study.CONFIGURATIONS.items()}
 
 
 def get_config(config: "str | Config") -> Config:

@@ -115,7 +115,8 @@ def mass_model_from_mujoco(config: str):
     """The analysis `MassModel` of one configuration, from its MuJoCo model (neutral pose)."""
     import mujoco
 
-    from pengu.analysis.massmodel import FootPoint, MassModel, Segment, TOTAL_MASS_KG
+    from pengu.analysis.massmodel import FootPoint, MassModel, Segment
+    from pengu.study import TOTAL_MASS_KG
     from pengu_sim.configs import get_config
     from pengu_sim.model import build_model, reset_neutral
 
@@ -145,14 +146,14 @@ def mass_model_from_mujoco(config: str):
 
 def generate_mass_models(out_dir: str | Path | None = None) -> list[Path]:
     """Write the shipped default mass models (one per COM ratio); return their paths."""
-    from pengu.analysis.massmodel import COM_RATIOS, DATA_DIR, dump_mass_model
+    from pengu.analysis.massmodel import DATA_DIR, dump_mass_model
+    from pengu.study import COM_RATIOS, CONFIG_OF_RATIO
 
     out_dir = Path(out_dir) if out_dir else DATA_DIR
     out_dir.mkdir(parents=True, exist_ok=True)
-    by_ratio = {1.05: "C1", 1.20: "C2", 1.31: "C3"}
     paths = []
     for ratio in COM_RATIOS:
-        mm = mass_model_from_mujoco(by_ratio[ratio])
+        mm = mass_model_from_mujoco(CONFIG_OF_RATIO[ratio])
         header = (f"Pengu mass model, COM ratio {ratio:.2f} (configurations with this ratio).\n"
                   "GENERATED from the MuJoCo model by pengu_sim.mocap_export.generate_mass_models — do not edit;\n"
                   "tests/analysis/test_sim_mass_model.py checks it against the model.\n"

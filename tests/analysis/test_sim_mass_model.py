@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pengu.analysis.massmodel import CONFIG_COM_RATIO, load_mass_model
+from pengu.analysis.massmodel import load_mass_model
+from pengu.study import CONFIG_COM_RATIO
 
 TOL = 1e-5  # m and kg
 

@@ -21,7 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-COM_RATIO = {"C1": 1.05, "C2": 1.20, "C3": 1.31, "C4": 1.05, "C5": 1.20, "C6": 1.31}
+from pengu.study import CONFIG_COM_RATIO as COM_RATIO
+
 FULL_STEPS = 15000  # 2 s settle + 13 s rollout at 1 ms
 SETTLE_STEPS = 2000
 

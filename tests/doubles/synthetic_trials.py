@@ -25,7 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from pengu.analysis.io import MocapTrial
-from pengu.analysis.massmodel import FootPoint, MassModel, Segment, TOTAL_MASS_KG
+from pengu.analysis.massmodel import FootPoint, MassModel, Segment
+from pengu.study import TOTAL_MASS_KG
 
 
 def example_mass_model() -> MassModel:

@@ -168,6 +168,40 @@ PY_SNIPPETS = [re.compile(p, re.M) for p in (r"radians\(354", r"default=354", r"
 CPP_COPY = re.compile(r"(kJointRange\[[^\]]*\]\s*=(?!=)|kDefaultGait\s*=\s*\{[^}]*\d\.\d|kControlRateHz\s*=(?!=)|"
                       r"kStandUpS\s*=(?!=)|kDefaultVelLimitRadS\s*=(?!=)|float ki_per_s\s*=\s*\d)")
 GENERATED_FILES = {REPO_ROOT / rcg.CPP_HEADER, REPO_ROOT / rcg.PY_MODULE}
+#: the one home of the study's constants (mass, configurations, COM ratios)
+STUDY_HOME = REPO_ROOT / "host" / "pengu" / "study.py"
+_CFG = r"""["']C[1-6]["']"""
+#: Values of a robot or study constant, written as a literal in code (comments and prose strings
+#: are not code: ``code_text``). Each names its one home.
+LITERAL_COPIES = {
+    "the total mass 2.29 kg (pengu.study.TOTAL_MASS_KG)": re.compile(r"(?<![\w.])2\.29(?!\d)"),
+    "a configuration's gait (pengu.study.CONFIGURATIONS)": re.compile(_CFG + r"""\s*[:,]\s*["'][UR]["']"""),
+    "a configuration's COM ratio (pengu.study.CONFIG_COM_RATIO)": re.compile(
+        _CFG + r"""\s*[:,]\s*(["'][UR]["']\s*,\s*)?1\.(05|2|20|31)\b"""),
+    "a COM ratio as a key (pengu.study.COM_RATIOS)": re.compile(r"[{,]\s*1\.(05|2|20|31)\s*:"),
+    "the COM ratios (pengu.study.COM_RATIOS)": re.compile(r"(?<![\w.])1\.05\b.*(?<![\w.])1\.20?\b.*(?<![\w.])1\.31\b"),
+    "the default gait (pengu.constants.DEFAULT_FREQ_HZ, DEFAULT_HIP_PHASE_DEG, ...)": re.compile(
+        r"(?<![\w.])1\.60?\b.*(?<![\w.])240(\.0)?\b"),
+}
+
+
+def code_text(source: str) -> str:
+    """Python source without its comments and without strings that hold prose (any whitespace):
+    names and short keys such as "C1" stay. Lines are kept apart."""
+    import io
+    import tokenize
+
+    lines: dict[int, list[str]] = {}
+    try:
+        for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+            if tok.type == tokenize.COMMENT or (tok.type == tokenize.STRING and any(c.isspace() for c in tok.string)):
+                continue
+            if tok.type in (tokenize.NL, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT, tokenize.ENDMARKER):
+                continue
+            lines.setdefault(tok.start[0], []).append(tok.string)
+    except (tokenize.TokenError, IndentationError):
+        return source
+    return "\n".join(" ".join(toks) for _, toks in sorted(lines.items()))
 
 
 def hand_copies(path: Path, text: str) -> list[str]:
@@ -178,13 +212,16 @@ def hand_copies(path: Path, text: str) -> list[str]:
     if path.suffix == ".py":
         found += [f"{m.group(1)} = …" for m in PY_COPY.finditer(text)]
         found += [p.pattern for p in PY_SNIPPETS if p.search(text)]
+        if path != STUDY_HOME:
+            code = code_text(text)
+            found += [name for name, p in LITERAL_COPIES.items() if p.search(code)]
     elif path.suffix in (".h", ".cpp"):
         found += [m.group(1) for m in CPP_COPY.finditer(text)]
     return found
 
 
 def sources():
-    for top in ("host/pengu", "sim/pengu_sim", "firmware"):
+    for top in ("host/pengu", "sim/pengu_sim", "firmware", "tests/doubles", "docs/examples"):
         for p in sorted((REPO_ROOT / top).rglob("*")):
             if p.suffix in (".py", ".h", ".cpp") and p not in GENERATED_FILES and "__pycache__" not in p.parts:
                 yield p
@@ -208,6 +245,40 @@ def test_no_hand_copy_of_a_robot_constant():
 ])
 def test_the_scan_finds_a_planted_copy(name, text):
     assert hand_copies(Path(name), text)
+
+
+#: one planted copy of every literal LITERAL_COPIES knows, as the old copies were written
+PLANTED_LITERALS = [
+    ("massmodel.py", "TOTAL_MASS_KG = 2.29  # docs/DESIGN.md\n"),
+    ("trial.py", "cot = p / (2.29 * 9.81 * v)\n"),
+    ("configs.py", 'CONFIGS = {"C1": Config("C1", "U", 1.05)}\n'),
+    ("configs.py", '    "C6": Config("C6", "R", 1.31),\n'),
+    ("massmodel.py", 'CONFIG_GAIT = {"C1": "U", "C4": "R"}\n'),
+    ("fake.py", 'COM_RATIO = {"C1": 1.05, "C2": 1.20}\n'),
+    ("mocap_export.py", 'by_ratio = {1.05: "C1", 1.20: "C2", 1.31: "C3"}\n'),
+    ("figures.py", 'COM_COLOURS = {1.05: "#1b9e77"}\n'),
+    ("massmodel.py", "RATIOS = (1.05, 1.20, 1.31)\n"),
+    ("warp_bench.py", 'WALKER_C6 = ("C6", 0.1, 1.60, 240.0, 70.0, 12.0, 30.0)\n'),
+    ("make_sim_trials.py", "GAIT = dict(f_hz=1.6, hip_phase_deg=240.0, leg_amp_deg=70.0)\n"),
+]
+
+
+@pytest.mark.parametrize("name,text", PLANTED_LITERALS)
+def test_the_scan_finds_a_planted_literal(name, text):
+    assert hand_copies(Path(name), text), text
+
+
+def test_every_literal_rule_is_fed_a_planted_copy():
+    fed = {rule for name, text in PLANTED_LITERALS for rule in hand_copies(Path(name), text)}
+    assert set(LITERAL_COPIES) <= fed, set(LITERAL_COPIES) - fed
+
+
+def test_the_literal_scan_passes_prose_and_other_numbers():
+    ok = ('"""m = 2.29 kg, configurations C1 (U, 1.05) .. C6 (R, 1.31)."""\n'
+          "x = 2.295 + 12.29  # the mass is 2.29 kg\n"
+          'help = "a COM ratio (1.05/1.20/1.31)"\nscale = 1.05 * y\nf = 1.6\n')
+    assert hand_copies(Path("analysis.py"), ok) == []
+    assert hand_copies(STUDY_HOME, 'TOTAL_MASS_KG = 2.29\nCONFIGURATIONS = {"C1": ("U", 1.05)}\n') == []
 
 
 def test_the_scan_passes_imports_and_references():

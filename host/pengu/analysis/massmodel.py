@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from pengu.errors import AnalysisError, InvalidValue, PenguError, TrialFileError
+from pengu.study import COM_RATIOS, CONFIG_COM_RATIO
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -45,12 +46,9 @@ else:  # pragma: no cover
 DATA_DIR = Path(__file__).with_name("data")
 #: A mass model is a few dozen lines of TOML; a larger file is not one.
 MAX_MASS_MODEL_BYTES = 1024 * 1024
-TOTAL_MASS_KG = 2.29  # docs/DESIGN.md §1: the same in every configuration
 G_M_S2 = 9.81
-COM_RATIOS = (1.05, 1.20, 1.31)
-CONFIG_COM_RATIO = {"C1": 1.05, "C2": 1.20, "C3": 1.31, "C4": 1.05, "C5": 1.20, "C6": 1.31}
-CONFIG_GAIT = {"C1": "U", "C2": "U", "C3": "U", "C4": "R", "C5": "R", "C6": "R"}
-DEFAULT_COM_RATIO = 1.20
+#: with no configuration named, the middle COM ratio's model
+DEFAULT_COM_RATIO = COM_RATIOS[len(COM_RATIOS) // 2]
 
 
 @dataclass

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pengu.analysis.massmodel import CONFIG_COM_RATIO, CONFIG_GAIT
+from pengu.study import CONFIG_COM_RATIO, CONFIG_GAIT
 from pengu.errors import AnalysisError, TrialFileError
 
 if sys.version_info >= (3, 11):

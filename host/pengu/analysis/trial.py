@@ -37,7 +37,8 @@ import numpy as np
 
 from pengu.analysis.io import MocapTrial, PowerTrace, read_mocap, read_power
 from pengu.analysis.kinematics import BodyKinematics, body_kinematics
-from pengu.analysis.massmodel import G_M_S2, TOTAL_MASS_KG, MassModel, load_mass_model
+from pengu.analysis.massmodel import G_M_S2, MassModel, load_mass_model
+from pengu.study import TOTAL_MASS_KG
 from pengu.analysis.signal import DEFAULT_MAX_GAP_S, Gap, filtfilt, fill_gaps, fill_nan_linear
 from pengu.analysis.strides import Strides, detect_strides
 from pengu.errors import AnalysisError, InvalidValue

@@ -30,11 +30,14 @@ import time
 
 import click
 
+from pengu import constants as C
 from pengu.cli.checks import Number
 
 DEFAULT_WORLDS = "1024,2048,4096,8192"
-#: the C6 walker of docs/walkers.md (config, mu, f_hz, hip_phase_deg, leg_amp_deg, hip_amp_deg, hip_offset_deg)
-WALKER_C6 = ("C6", 0.1, 1.60, 240.0, 70.0, 12.0, 30.0)
+#: the C6 walker of docs/walkers.md, the firmware's default gait at mu = 0.1
+#: (config, mu, f_hz, hip_phase_deg, leg_amp_deg, hip_amp_deg, hip_offset_deg)
+WALKER_C6 = ("C6", 0.1, C.DEFAULT_FREQ_HZ, C.DEFAULT_HIP_PHASE_DEG, C.DEFAULT_LEG_AMP_DEG, C.DEFAULT_HIP_AMP_DEG,
+             C.DEFAULT_HIP_OFFSET_DEG)
 
 
 def _factory(device: str, keep: list, deterministic: bool = True):

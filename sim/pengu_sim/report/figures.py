@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from pengu.files import save_figure  # all-or-nothing figure files
+from pengu.study import COM_RATIOS
 
 from pathlib import Path
 
@@ -9,7 +10,7 @@ import numpy as np
 
 from .analysis import heat_planes
 
-COM_COLOURS = {1.05: "#1b9e77", 1.20: "#d95f02", 1.31: "#7570b3"}
+COM_COLOURS = dict(zip(COM_RATIOS, ("#1b9e77", "#d95f02", "#7570b3")))   # low, middle, high COM
 GAIT_STYLE = {"U": ("-", "o"), "R": ("--", "s")}
 
 
