@@ -286,3 +286,37 @@ def input_dir(option: str, path: str | os.PathLike, kind: str = "input") -> Path
     if odd != "a folder":
         raise InvalidValue(f"{option} {shown}: is {odd or 'a regular file'}, not a {kind} folder")
     return p
+
+
+# ------------------------------------------------------------------ the one loader of TOML input files
+
+def read_toml(option: str, path: str | os.PathLike, kind: str = "TOML", *, max_bytes: int = MAX_INPUT_BYTES,
+              error: type[PenguError] = InvalidValue, missing_hint: str = "") -> tuple[Path, dict]:
+    """(path, document) of a TOML input file, through the input-file rule (``input_file``).
+
+    Every way it can be unreadable is one line ``OPTION PATH: reason``, raised as ``error``
+    (exit 2 by default): not found (then ``missing_hint``, e.g. the command that writes it),
+    not a regular file, too large, not UTF-8 text, not valid TOML. The mass model, the
+    trial list, the servo calibration and the sweep's grid file are read through it."""
+    import sys
+
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+    try:
+        p = input_file(option, path, f"{kind} file", max_bytes=max_bytes, error=error)
+    except PenguError as exc:
+        if missing_hint and str(exc).endswith("file not found"):
+            raise error(f"{exc} ({missing_hint})") from None
+        raise
+    try:
+        text = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{option} {path}: not a TOML text file (not UTF-8 at byte {exc.start})") from None
+    except OSError as exc:
+        raise error(f"{option} {path}: cannot read it ({exc.strerror})") from None
+    try:
+        return p, tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{option} {path}: not valid TOML ({exc})") from None

@@ -29,7 +29,6 @@ torso ballast moves the torso COM) are generated from the MuJoCo model by
 """
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,11 +36,6 @@ import numpy as np
 
 from pengu.errors import AnalysisError, InvalidValue, PenguError, TrialFileError
 from pengu.study import COM_RATIOS, CONFIG_COM_RATIO
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 DATA_DIR = Path(__file__).with_name("data")
 #: A mass model is a few dozen lines of TOML; a larger file is not one.
@@ -193,20 +187,11 @@ def resolve_mass_model(spec: str | Path | None, config: str | None = None) -> Pa
 
 def load_mass_model(spec: str | Path | None = None, config: str | None = None) -> MassModel:
     """Load a mass model (see `resolve_mass_model` for what `spec` may be)."""
-    from pengu.files import input_file
+    from pengu.files import read_toml
 
-    path = resolve_mass_model(spec, config)
     # a malformed file is bad input (exit 2), whatever is wrong in it
-    path = input_file("mass model", path, "mass-model TOML", max_bytes=MAX_MASS_MODEL_BYTES,
-                      error=TrialFileError)
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError as exc:
-        raise TrialFileError(f"{path}: not a TOML text file (not UTF-8 at byte {exc.start})") from exc
-    except OSError as exc:
-        raise TrialFileError(f"{path}: cannot read it ({exc.strerror})") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise TrialFileError(f"{path}: not valid TOML ({exc})") from exc
+    path, doc = read_toml("mass model", resolve_mass_model(spec, config), "mass-model TOML",
+                          max_bytes=MAX_MASS_MODEL_BYTES, error=TrialFileError)
     try:
         return parse_mass_model(doc, str(path))
     except TrialFileError:

@@ -29,7 +29,6 @@ import csv
 import io
 import math
 import os
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,11 +36,6 @@ import numpy as np
 
 from pengu.study import CONFIG_COM_RATIO, CONFIG_GAIT
 from pengu.errors import AnalysisError, TrialFileError
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 # column key, header, unit, higher-is-better, digits
 COLUMNS = (
@@ -104,14 +98,10 @@ def _surface_key(value, where: str) -> str:
 
 def load_trial_list(path: str | Path) -> TrialList:
     """Read a trial list; every malformed list is a TrialFileError (exit 2)."""
-    from pengu.files import input_file
+    from pengu.files import input_file, read_toml
 
-    path = input_file("trial list", path, "trial-list TOML", max_bytes=MAX_TRIAL_LIST_BYTES,
-                      error=TrialFileError)
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise TrialFileError(f"{path}: not valid TOML ({exc})") from exc
+    path, doc = read_toml("trial list", path, "trial-list TOML", max_bytes=MAX_TRIAL_LIST_BYTES,
+                          error=TrialFileError)
     gaits, ratios = dict(CONFIG_GAIT), dict(CONFIG_COM_RATIO)
     for name, c in (doc.get("configs") or {}).items():
         try:

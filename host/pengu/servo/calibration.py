@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -126,23 +125,10 @@ class Calibration:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "Calibration":
-        if sys.version_info >= (3, 11):
-            import tomllib
-        else:  # pragma: no cover
-            import tomli as tomllib
-        path = Path(path)
-        if path.is_dir():
-            raise InvalidValue(f"calibration {path} is a folder, not a file")
-        try:
-            doc = tomllib.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError as exc:
-            raise InvalidValue(f"calibration file {path} not found (run `pengu servo calibrate -o {path}`)") from exc
-        except UnicodeDecodeError as exc:
-            raise InvalidValue(f"calibration {path} is not a TOML text file (not UTF-8 at byte {exc.start})") from exc
-        except OSError as exc:
-            raise InvalidValue(f"cannot read calibration {path}: {exc.strerror}") from exc
-        except tomllib.TOMLDecodeError as exc:
-            raise InvalidValue(f"calibration {path} is not valid TOML: {exc}") from exc
+        from pengu.files import read_toml
+
+        path, doc = read_toml("calibration", path, "calibration TOML",
+                              missing_hint=f"run `pengu servo calibrate -o {path}`")
         if doc.get("format") != FORMAT:
             raise InvalidValue(f"{path}: calibration format {doc.get('format')!r}, expected {FORMAT}")
         table = doc.get("joints") or {}

@@ -358,18 +358,9 @@ def load_grid_toml(path: str | Path, base: Grid | None = None) -> Grid:
         hip_phase_deg = {start = 0, stop = 330, step = 30}
         leg_amp_deg = [100]
     """
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # Python 3.10
-        import tomli as tomllib
-    try:
-        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except UnicodeDecodeError as exc:
-        raise InvalidValue(f"--grid {path} is not a TOML text file (not UTF-8 at byte {exc.start})") from exc
-    except OSError as exc:
-        raise InvalidValue(f"--grid {path}: cannot read it ({exc.strerror})") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise InvalidValue(f"--grid {path} is not valid TOML: {exc}") from exc
+    from pengu.files import read_toml
+
+    _, data = read_toml("--grid", path, "grid TOML")
     known = {"configs", "mu", *AXES}
     unknown = set(data) - known
     if unknown:
