@@ -87,3 +87,30 @@ def test_the_table_test_catches_a_missing_code(tmp_path):
     (tmp_path / "README.md").write_text(cut, encoding="utf-8")
     assert 6 not in _table_codes(tmp_path / "README.md")
     assert 6 in _codes_in_use()
+
+
+def _raised_system_exits(source: str) -> list[int]:
+    """Lines of source that raise SystemExit by hand (the error tree's exit codes are bypassed)."""
+    lines = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Raise) and node.exc is not None:
+            target = node.exc.func if isinstance(node.exc, ast.Call) else node.exc
+            if isinstance(target, ast.Name) and target.id == "SystemExit":
+                lines.append(node.lineno)
+    return lines
+
+
+def test_no_module_raises_a_bare_system_exit():
+    """A command fails by raising a PenguError (its class names the exit code), never SystemExit."""
+    bad = {}
+    for pkg in PACKAGES:
+        for p in pkg.rglob("*.py"):
+            if (hits := _raised_system_exits(p.read_text(encoding="utf-8"))):
+                bad[str(p.relative_to(ROOT))] = hits
+    assert not bad, f"raise a PenguError instead of SystemExit: {bad}"
+
+
+def test_the_system_exit_scan_sees_one():
+    assert _raised_system_exits("def f():\n    raise SystemExit(1)\n") == [2]
+    assert _raised_system_exits("raise SystemExit\n") == [1]
+    assert _raised_system_exits("raise PenguError('x')\ntry:\n    pass\nexcept SystemExit:\n    pass\n") == []

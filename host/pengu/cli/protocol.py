@@ -69,14 +69,14 @@ def gen(root: str | None) -> None:
 @_ROOT_OPT
 def check(root: str | None) -> None:
     """Exit non-zero, naming each stale file, when generated files differ from the schema or the robot constants."""
+    from pengu.errors import PenguError
     from pengu.protocol import codegen
 
     stale = codegen.check(root=_root(root))
     if stale:
         for rel in stale:
             click.secho(f"stale: {rel}", fg="red", err=True)
-        click.secho("generated protocol files are stale: run `pengu protocol gen`", fg="red", err=True)
-        raise SystemExit(1)
+        raise PenguError("generated protocol files are stale: run `pengu protocol gen`")
     click.echo("protocol: all generated files are up to date")
 
 

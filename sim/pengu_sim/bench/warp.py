@@ -296,7 +296,7 @@ def bench_warp(worlds, seconds, device, config, mu, seed, check, budget_s, proce
         click.echo(f"{stage} failed: {err}", err=True)
     if as_json or "paper_rollouts" not in r:
         if "paper_rollouts" not in r:
-            raise SystemExit(1)
+            raise SimError("the warp bench measured no batch size (the failures are above)")
         return
     unit = "GPU-hours" if r["device"].startswith("cuda") else f"hours of Warp's {r['device']} device (not a GPU)"
     click.echo(f"paper grid ({r['paper_rollouts']:,} rollouts) at {r['best_rollouts_per_s']:,.1f} rollouts/s "
