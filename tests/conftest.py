@@ -7,7 +7,7 @@ needs it (a skip would read as a pass). Dependencies that are genuinely
 optional go through `deps.optional` (tests/deps.py), which says why.
 
 The test doubles (tests/doubles/: the sweep's fake evaluator, synthetic mocap
-trials) are not part of the packages; this puts their folder on sys.path and on
+trials, the fake robot on a pseudo-terminal, the fake Dynamixel bus) are not part of the packages; this puts their folder on sys.path and on
 PYTHONPATH, so that the `pengu` subprocesses and sweep workers a test starts can
 import them by name too.
 """

@@ -43,3 +43,24 @@ def test_pengu_help_lists_every_group():
                          capture_output=True, text=True, check=True).stdout
     for group in ["ports", "flash", "info", "gait", "telemetry", "servo", "protocol", "sim", "analyze"]:
         assert group in out
+
+
+def _shared_fakes(path: Path) -> list[str]:
+    """The Fake* classes a shared helper module (not a test file, not a conftest) defines."""
+    import ast
+
+    if path.name.startswith("test_") or path.name == "conftest.py":
+        return []
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    return [n.name for n in tree.body if isinstance(n, ast.ClassDef) and n.name.startswith("Fake")]
+
+
+def test_shared_test_doubles_live_in_tests_doubles():
+    """A fake that several test files share is a test double: tests/doubles/, where the suite's
+    conftest puts it on the path of every test and of the processes a test starts."""
+    doubles = ROOT / "tests" / "doubles"
+    bad = {str(p.relative_to(ROOT)): names for p in sorted((ROOT / "tests").rglob("*.py"))
+           if not p.is_relative_to(doubles) and "__pycache__" not in p.parts and (names := _shared_fakes(p))}
+    assert not bad, f"test doubles outside tests/doubles/: {bad}"
+    assert {"fake_dxl.py", "fake_robot.py", "fake_sweep_evaluator.py", "synthetic_trials.py"} <= {
+        p.name for p in doubles.glob("*.py")}

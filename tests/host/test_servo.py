@@ -1,5 +1,5 @@
 """`pengu servo …` against a fake Protocol 2.0 bus on a pseudo-terminal
-(tests/host/fake_dxl.py, built from the ROBOTIS spec); dynamixel-sdk talks to
+(tests/doubles/fake_dxl.py, built from the ROBOTIS spec); dynamixel-sdk talks to
 it exactly as to a U2D2."""
 from __future__ import annotations
 
