@@ -19,7 +19,6 @@ HIP_AXIS_HEIGHT_M = study.HIP_AXIS_HEIGHT_M  # neutral standing pose, floor to h
 TIMESTEP_S = 0.001            # physics step (docs/DESIGN.md §3)
 SETTLE_S = 2.0                # settle before the rollout (docs/DESIGN.md §3)
 ROLLOUT_S = 13.0              # the deterministic rollout after the settle
-MU_VALUES = (0.1, 0.3, 0.5, 0.7)
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from pengu import _shim as shim  # a hard dependency: tests/conftest.py fails the run without it
 

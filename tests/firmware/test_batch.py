@@ -1,5 +1,4 @@
 """ControllerBatch: the simulation's entry point (docs/ARCHITECTURE.md, "Shim API used by the simulation")."""
-import math
 import time
 
 import numpy as np

@@ -4,7 +4,7 @@ goals before torque-on, replies in the same cycle, the clock may wrap, info carr
 import pytest
 
 from emu_board import SYNC_READ, SYNC_WRITE, Board, sync_writes, tick_to_rad
-from fw_helpers import DT, IDLE, STANDING, shim
+from fw_helpers import IDLE, STANDING, shim
 from pengu.servo.xm430 import XM430Chain
 
 GOAL, TORQUE = 116, 64

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from fw_helpers import (BAD_STATE, DT, EV_CALIBRATION_CHANGED, EV_STATE_CHANGE, EV_WATCHDOG, F_SERVO, FAULT,
-                      FAULT_LATCHED, IDLE, MSG, NACK_NONE, NOT_CONNECTED, OUT_OF_RANGE, STANDING, STOPPING,
+                      FAULT_LATCHED, IDLE, MSG, NOT_CONNECTED, OUT_OF_RANGE, STANDING, STOPPING,
                       UNKNOWN_MESSAGE, WALKING, BUSY, quat_roll_pitch, shim)
 
 NAMES = {v: k for k, v in MSG.items()}

@@ -2,12 +2,11 @@
 against the XM430 emulator (pengu.servo.xm430): one test per defect of the first power-on review
 (supply alert, late-powered servos, Bus Watchdog, blocking calls, a missing servo, shutdown errors,
 IMU mounting and loss, Return Delay Time, dropped HAL errors)."""
-import math
 
 import pytest
 
 from emu_board import Board, sync_writes, tick_to_rad
-from fw_helpers import (DT, F_IMU_SIGN, F_SERVO, F_SERVO_VOLTAGE, FAULT, IDLE, IMU_SIGN, MSG, NACK_NONE, STANDING,
+from fw_helpers import (DT, F_IMU_SIGN, F_SERVO, F_SERVO_VOLTAGE, FAULT, IDLE, IMU_SIGN, STANDING,
                         WALKING, quat_roll_pitch, shim)
 from pengu.servo.xm430 import XM430Chain
 
@@ -134,7 +133,7 @@ def test_estop_turns_torque_off_first_in_the_cycle_it_arrives():
 def test_a_failed_torque_off_is_counted_and_sent_again():
     b = Board()
     b.stand()
-    s = b.send("estop")
+    b.send("estop")
     b.tx_fails = 10**6  # the port fails for the whole estop cycle
     b.m.cycle(b.t)  # (one cycle by hand: the Board's cycle() would time the chain on)
     b.tx_fails = 0

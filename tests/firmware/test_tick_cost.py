@@ -35,7 +35,7 @@ from pathlib import Path
 
 import pytest
 
-from test_target_build import CFLAGS, CORE, CXX, ROOT
+from test_target_build import CFLAGS, CORE, CXX
 
 HERE = Path(__file__).parent / "target_qemu"
 QEMU = "qemu-system-arm"

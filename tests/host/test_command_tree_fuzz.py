@@ -296,7 +296,7 @@ VALID_BY_DESIGN = {("grid", "empty"), ("plog", "plog-truncated"), ("plog", "plog
 
 
 def _spec(files) -> dict[tuple[str, ...], dict]:
-    out, misc = files["misc"]["out"], files["misc"]
+    out = files["misc"]["out"]
     port = {"--port": MISSING_PORT}
     kinds_port = {"--port": "port"}
     robot = {"base": port, "kinds": kinds_port}
@@ -659,7 +659,7 @@ def check(case: Case, res) -> str | None:
     if "Traceback (most recent call last)" in text:
         return "printed a traceback"
     if accepted:
-        return f"accepted (would have run the real work)" if case.always_bad else None
+        return "accepted (would have run the real work)" if case.always_bad else None
     code = res.exit_code
     if code not in EXIT_CODES:
         return f"exit code {code} is not in the README's table"
@@ -753,7 +753,7 @@ def test_the_campaign_classes_are_fuzzed_with_their_exact_codes(files):
     by_code = Counter(c.code for c in cases)
     print(f"\n{len(cases)} cases; exact code asserted: " + ", ".join(
         f"exit {k}: {v}" for k, v in sorted(by_code.items(), key=lambda kv: (kv[0] is None, kv[0] or 0)))
-        + f" (None: plausible values, any code of the table)")
+        + " (None: plausible values, any code of the table)")
     for name, (member, least) in CAMPAIGN_CLASSES.items():
         mine = [c for c in cases if member(c)]
         codes = Counter(c.code for c in mine)

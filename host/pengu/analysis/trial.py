@@ -134,22 +134,6 @@ def _half_ptp_detrended(t: np.ndarray, y: np.ndarray) -> float:
     return float(0.5 * (r.max() - r.min()))
 
 
-def forward_speed(t_s: np.ndarray, com: np.ndarray, heading_xy: np.ndarray, start_s, end_s) -> float:
-    """v = Σ Δx_fwd,k / Σ Δt_k for strides [start_s[k], end_s[k]] (the definition `analyze_trial` uses).
-
-    For checking the analysis against ground truth (e.g. a simulation's own
-    COM and torso heading) over the same strides.
-    """
-    num = den = 0.0
-    for a, b in zip(start_s, end_s):
-        inner = (t_s >= a) & (t_s <= b)
-        h = _circular_mean(heading_xy[inner])
-        d = np.array([np.interp(b, t_s, com[:, j]) - np.interp(a, t_s, com[:, j]) for j in range(2)])
-        num += float(d @ h)
-        den += b - a
-    return num / den
-
-
 def analyze_trial(mocap: MocapTrial | str | Path, mass_model: MassModel | str | Path | None = None,
                   power: PowerTrace | str | Path | None = None, *, stride_method: str = "com",
                   max_gap_s: float = DEFAULT_MAX_GAP_S, lowpass_hz: float = DEFAULT_LOWPASS_HZ,

@@ -20,28 +20,20 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from pengu.errors import InvalidValue, LinkTimeout, PortError, ServoError
+# the addresses: the XM430 control table (the emulator's, checked against the e-Manual)
+from pengu.servo.xm430.control_table import BAUD_CODES as CODES_BY_BAUD_RATE
+from pengu.servo.xm430.control_table import BAUD_RATE, ID, PRESENT_POSITION, RETURN_DELAY, TORQUE_ENABLE
+from pengu.servo.xm430.control_table import BAUD_RATES as BAUD_RATES_BY_CODE
 
-ADDR_MODEL_NUMBER = 0
-ADDR_ID = 7
-ADDR_BAUD_RATE = 8
-ADDR_RETURN_DELAY = 9
-ADDR_OPERATING_MODE = 11
-ADDR_TORQUE_ENABLE = 64
-ADDR_HARDWARE_ERROR = 70
-ADDR_PRESENT_POSITION = 132
-ADDR_PRESENT_VOLTAGE = 144
-ADDR_PRESENT_TEMPERATURE = 146
-OP_POSITION = 3
 BROADCAST_ID = 0xFE
 #: Return Delay Time the robot's servos get (µs); register unit 2 µs, range 0..254.
 RETURN_DELAY_US = 20
 RETURN_DELAY_UNIT_US = 2
 RETURN_DELAY_MAX_US = 254 * RETURN_DELAY_UNIT_US
 
-#: Baud Rate register value -> bits per second (XM430 e-Manual, addr 8).
-BAUD_CODES = {0: 9600, 1: 57600, 2: 115200, 3: 1_000_000, 4: 2_000_000, 5: 3_000_000,
-              6: 4_000_000, 7: 4_500_000}
-BAUD_BY_RATE = {v: k for k, v in BAUD_CODES.items()}
+#: Baud Rate register value -> bits per second (XM430 e-Manual, addr 8), and back: the control table's
+BAUD_CODES = BAUD_RATES_BY_CODE
+BAUD_BY_RATE = CODES_BY_BAUD_RATE
 #: Rates `scan` tries by default: the factory default first, then the firmware's.
 SCAN_BAUDS = (57600, 1_000_000, 115200, 2_000_000, 3_000_000, 4_000_000, 9600)
 #: Model Number (addr 0) -> name, for the servos a Pengu builder meets.
@@ -135,10 +127,10 @@ class Bus:
 
     # ------------------------------------------------------------ tools
     def present_position(self, dxl_id: int) -> int:
-        return self.read(dxl_id, ADDR_PRESENT_POSITION, 4, "read Present Position")
+        return self.read(dxl_id, PRESENT_POSITION, 4, "read Present Position")
 
     def torque(self, dxl_id: int, on: bool) -> None:
-        self.write(dxl_id, ADDR_TORQUE_ENABLE, 1, int(on), "write Torque Enable")
+        self.write(dxl_id, TORQUE_ENABLE, 1, int(on), "write Torque Enable")
 
     def set_id(self, old: int, new: int) -> None:
         if not 0 <= new <= 252:
@@ -148,7 +140,7 @@ class Bus:
         if self.ping(new) is not None:
             raise ServoError(f"id {new} is already taken on this bus: give that servo another id first")
         self.torque(old, False)  # EEPROM is writable only with torque off
-        self.write(old, ADDR_ID, 1, new, "write ID")
+        self.write(old, ID, 1, new, "write ID")
         if self.ping(new) is None:
             raise ServoError(f"servo {old} took the write but does not answer as id {new}")
 
@@ -157,7 +149,7 @@ class Bus:
             raise InvalidValue(f"baud {baud} is not an XM430 rate (one of "
                                f"{', '.join(str(b) for b in BAUD_CODES.values())})")
         self.torque(dxl_id, False)
-        self.write(dxl_id, ADDR_BAUD_RATE, 1, BAUD_BY_RATE[baud], "write Baud Rate")
+        self.write(dxl_id, BAUD_RATE, 1, BAUD_BY_RATE[baud], "write Baud Rate")
         old = self.baud
         self.set_baud(baud)
         try:
@@ -167,21 +159,17 @@ class Bus:
             self.set_baud(old)
 
     def return_delay_us(self, dxl_id: int) -> int:
-        return self.read(dxl_id, ADDR_RETURN_DELAY, 1, "read Return Delay Time") * RETURN_DELAY_UNIT_US
+        return self.read(dxl_id, RETURN_DELAY, 1, "read Return Delay Time") * RETURN_DELAY_UNIT_US
 
     def set_return_delay(self, dxl_id: int, delay_us: int = RETURN_DELAY_US) -> None:
         """Return Delay Time (EEPROM, so torque goes off first), read back."""
         if not 0 <= delay_us <= RETURN_DELAY_MAX_US or delay_us % RETURN_DELAY_UNIT_US:
             raise InvalidValue(f"return delay {delay_us} µs: an even number of µs in 0..{RETURN_DELAY_MAX_US}")
         self.torque(dxl_id, False)
-        self.write(dxl_id, ADDR_RETURN_DELAY, 1, delay_us // RETURN_DELAY_UNIT_US, "write Return Delay Time")
+        self.write(dxl_id, RETURN_DELAY, 1, delay_us // RETURN_DELAY_UNIT_US, "write Return Delay Time")
         got = self.return_delay_us(dxl_id)
         if got != delay_us:
             raise ServoError(f"servo {dxl_id} took Return Delay Time {delay_us} µs but reads back {got} µs")
-
-    def set_position_mode(self, dxl_id: int) -> None:
-        self.torque(dxl_id, False)
-        self.write(dxl_id, ADDR_OPERATING_MODE, 1, OP_POSITION, "write Operating Mode")
 
 
 def scan(port: str, bauds: tuple[int, ...] = SCAN_BAUDS, ids: range | None = None) -> list[Found]:

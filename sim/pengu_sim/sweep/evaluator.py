@@ -82,13 +82,6 @@ def check_option(option: str, spec: str | None) -> None:
         raise InvalidValue(f"{option} {spec}: a {type(fn).__name__}, not a function")
 
 
-def available(spec: str = REAL) -> bool:
-    try:
-        return importlib.util.find_spec(_module_name(spec)) is not None
-    except (ImportError, ValueError):
-        return False
-
-
 def criteria_class(spec: str) -> type | None:
     resolve(spec)  # a clear SimError when the evaluator cannot be imported
     mod = importlib.import_module(_module_name(spec))

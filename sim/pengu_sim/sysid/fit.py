@@ -39,7 +39,6 @@ import time
 import numpy as np
 
 from pengu.constants import JOINTS
-from pengu.errors import InvalidValue
 from pengu_sim.sensors import RAD_PER_TICK
 from pengu_sim.sysid.servo import ALL_PER_JOINT, BOUNDS, PER_JOINT, UNITS, ServoParams
 
@@ -166,13 +165,13 @@ def fit_servo(logs, *, config: str = "C6", mu: float = 0.1, per_joint: bool = Fa
     # The Jacobian at the optimum, by forward differences stepping inward at a bound
     # (scipy's result.jac is the trust-region-reflective's *modified* Jacobian, whose
     # column is zeroed for a parameter at its bound: that would read as undetermined).
-    lo_b, hi_b = pdict.get_bounds()
+    _, hi_b = pdict.get_bounds()
     h = DIFF_STEP * np.maximum(1.0, np.abs(x))
     h = np.where(x + h <= hi_b, h, -h)
     X = x[:, None] + np.diag(h)
     R = residual_fn(X, opt)[0][0]
     J = (R - r[:, None]) / h[None, :]
-    sigma_iid, half_iid = sysid.calculate_intervals([r], J, alpha=0.05)
+    _, half_iid = sysid.calculate_intervals([r], J, alpha=0.05)
     shapes = [(ol.read_idx.size, 5) for _, _, ol in loops]
     signals = 2 if use_current else 1
     rho = residual_autocorrelation(r, shapes, signals)
@@ -311,8 +310,3 @@ def residual_autocorrelation(r: np.ndarray, shapes, signals: int = 2) -> float:
             den += float(np.sum(b * b))
     rho = num / den if den > 0 else 0.0
     return float(min(max(rho, 0.0), 0.99))
-
-
-def check_bounds_args(max_iters: int) -> None:
-    if not 1 <= max_iters <= 1000:
-        raise InvalidValue(f"--max-iters {max_iters} outside [1, 1000]")

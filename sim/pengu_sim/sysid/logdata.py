@@ -67,10 +67,6 @@ class RobotLog:
         i1 = i0 + int(off_after[0]) if off_after.size else self.n
         return slice(i0, i1)
 
-    def velocity_rad_s(self, pos: np.ndarray | None = None) -> np.ndarray:
-        pos = self.pos_rad if pos is None else pos
-        return np.gradient(pos, self.fw_t_s, axis=0)
-
     def check_control_rate(self, control_rate_hz: float) -> None:
         """The fit drives the model with every tick's goal: telemetry at the control rate."""
         want = 1.0 / control_rate_hz
