@@ -214,7 +214,8 @@ struct PyRobot {
 
 }  // namespace
 
-void bind_core(nb::module_& m) {
+// The firmware's constants (robot_gen.h, config.h, xm430.h): rates, joint ranges, limits, the default gait.
+static void bind_constants(nb::module_& m) {
     m.attr("CONTROL_RATE_HZ") = kControlRateHz;
     m.attr("NUM_JOINTS") = kNumJoints;
     {
@@ -238,7 +239,6 @@ void bind_core(nb::module_& m) {
     m.attr("FALL_CONFIRM_TICKS") = kFallConfirmTicks;
     m.attr("IMU_FAIL_TICKS") = kImuFailTicks;
     m.attr("LOW_BATTERY_V") = kLowBatteryV;
-    m.attr("OVERTEMP_C") = kOverTempC;
     m.attr("HEALTH_CONFIRM_S") = kHealthConfirmS;
     {
         const GaitParams& d = kDefaultGait;
@@ -254,7 +254,10 @@ void bind_core(nb::module_& m) {
         g["ramp_s"] = d.ramp_s;
         m.attr("DEFAULT_GAIT") = g;
     }
+}
 
+// XM430 register units <-> SI.
+static void bind_units(nb::module_& m) {
     nb::module_ u = m.def_submodule("units", "XM430 register units <-> SI (firmware/include/pengu/units.h)");
     u.attr("TICKS_PER_REV") = units::kTicksPerRev;
     u.attr("CENTER_TICK") = units::kCenterTick;
@@ -263,7 +266,10 @@ void bind_core(nb::module_& m) {
     u.def("current_to_amp", &units::current_to_amp, "raw"_a);
     u.def("voltage_to_volt", &units::voltage_to_volt, "raw"_a);
     u.def("rad_s_to_profile_velocity", &units::rad_s_to_profile_velocity, "rad_s"_a);
+}
 
+// Free functions of the core the tests call directly: the goal limiter, quaternion to roll/pitch.
+static void bind_helpers(nb::module_& m) {
     m.def("limit_goals",
           [](std::vector<float> target, std::vector<float> prev, float vel, float dt) {
               if (target.size() != kNumJoints || prev.size() != kNumJoints)
@@ -279,7 +285,10 @@ void bind_core(nb::module_& m) {
         quat_to_roll_pitch(q.data(), &r, &p);
         return nb::make_tuple(r, p);
     });
+}
 
+// GaitGenerator: the gait sinusoids.
+static void bind_gait_generator(nb::module_& m) {
     nb::class_<GaitGenerator>(m, "GaitGenerator", "The gait sinusoids with ramp and blended parameter changes.")
         .def(nb::init<>())
         .def("reset",
@@ -307,7 +316,10 @@ void bind_core(nb::module_& m) {
         .def_prop_ro("freq_hz", &GaitGenerator::freq_hz)
         .def_prop_ro("hip_offset_rad", &GaitGenerator::hip_offset_rad)
         .def_prop_ro("blending", &GaitGenerator::blending);
+}
 
+// Controller: one controller, a tick at a time, with its replies, events and snapshot.
+static void bind_controller(nb::module_& m) {
     nb::class_<PyController>(m, "Controller",
                            "One controller: state machine, gait, torso roll, safety. Joint space, SI units.")
         .def(nb::init<>())
@@ -386,7 +398,10 @@ void bind_core(nb::module_& m) {
             const Controller& c = pc.c;
             return nb::make_tuple(c.limits().vel_limit_rad_s, c.limits().watchdog_s, c.limits().fall_angle_rad);
         });
+}
 
+// ControllerBatch: N controllers in one call (the simulation's).
+static void bind_controller_batch(nb::module_& m) {
     nb::class_<ControllerBatch>(m, "ControllerBatch",
                                 "N independent controllers ticked in one call (docs/ARCHITECTURE.md).")
         .def(nb::init<size_t>(), "n"_a)
@@ -405,6 +420,10 @@ void bind_core(nb::module_& m) {
         .def_prop_ro("phase_rad", [](const ControllerBatch& b) { return b.gather<float>([](const Controller& c) { return c.gait().phase_rad(); }); })
         .def_prop_ro("amp_scale", [](const ControllerBatch& b) { return b.gather<float>([](const Controller& c) { return c.gait().amp_scale(); }); })
         ;
+}
+
+// Robot: the board's application core, for SITL.
+static void bind_robot(nb::module_& m) {
     nb::class_<PyRobot>(m, "Robot",
                       "The board's application core (firmware/include/pengu/robot.h), for SITL: feed bytes, "
                       "tick with time + sensors, take goals, torque flags and bytes to send. Servo side: "
@@ -513,4 +532,15 @@ void bind_core(nb::module_& m) {
             return d;
         })
         .def_prop_ro("snapshot", [](const PyRobot& p) { return snapshot_dict(p.r.last_output().snapshot); });
+}
+
+// Each bound class (and the constants, units and helpers) binds itself, in this order.
+void bind_core(nb::module_& m) {
+    bind_constants(m);
+    bind_units(m);
+    bind_helpers(m);
+    bind_gait_generator(m);
+    bind_controller(m);
+    bind_controller_batch(m);
+    bind_robot(m);
 }
