@@ -7,7 +7,10 @@ u = shim.units
 
 
 def test_ticks_per_rev_and_resolution():
-    assert u.TICKS_PER_REV == 4096
+    from pengu.servo.xm430 import control_table as ct
+
+    assert u.TICKS_PER_REV == ct.PULSES_PER_REV == 4096     # the C++ units and the Python control table
+    assert u.CENTER_TICK == ct.CENTER_TICK == 2048
     # 0.088 deg per tick
     assert math.isclose(math.degrees(u.ticks_to_rad(2049) - u.ticks_to_rad(2048)), 0.08789, rel_tol=1e-3)
 

@@ -30,11 +30,12 @@ from pathlib import Path
 
 from pengu.constants import DEFAULT_SERVO_IDS, JOINTS
 from pengu.errors import InvalidValue
+from pengu.servo.xm430 import control_table as ct
 
 #: Dynamixel ids the firmware expects out of the box (Joint order; protocol/robot.toml).
 DEFAULT_IDS = DEFAULT_SERVO_IDS
-TICKS_PER_REV = 4096
-CENTER_TICK = 2048
+TICKS_PER_REV = ct.PULSES_PER_REV   # the XM430 control table's (pengu.servo.xm430.control_table)
+CENTER_TICK = ct.CENTER_TICK
 FORMAT = 1
 
 

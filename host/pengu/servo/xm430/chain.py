@@ -56,7 +56,7 @@ class XM430Chain:
             raise InvalidValue(f"baud {baud} is not an XM430 rate ({', '.join(map(str, ct.BAUD_CODES))})")
         if not 0 <= return_delay <= 254:
             raise InvalidValue(f"return_delay {return_delay} outside 0..254 (Return Delay Time, unit 2 µs)")
-        positions = list(positions) if positions is not None else [2048] * len(ids)
+        positions = list(positions) if positions is not None else [ct.CENTER_TICK] * len(ids)
         if len(positions) != len(ids):
             raise InvalidValue(f"{len(positions)} positions for {len(ids)} servos")
         self.bus_baud = baud

@@ -174,5 +174,7 @@ HW_BITS = {HW_INPUT_VOLTAGE: "input voltage", HW_OVERHEATING: "overheating",
 VELOCITY_UNIT_RPM = 0.229
 ACCELERATION_UNIT_RPM2 = 214.577
 PULSES_PER_REV = 4096
+#: Present Position at servo angle 0 (the middle of one revolution; the firmware's units.h agrees)
+CENTER_TICK = PULSES_PER_REV // 2
 RETURN_DELAY_UNIT_S = 2e-6
 BUS_WATCHDOG_UNIT_S = 0.020

@@ -41,7 +41,7 @@ class XM430:
     power cycles and REBOOT; RAM takes its initial values at each boot."""
 
     def __init__(self, dxl_id: int = 1, baud: int = 57600, *, return_delay: int = 250,
-                 position: int = 2048, temperature_c: float = 30.0, input_voltage_v: float = 12.0,
+                 position: int = ct.CENTER_TICK, temperature_c: float = 30.0, input_voltage_v: float = 12.0,
                  boot_s: float = 0.0, firmware_version: int = ct.FIRMWARE_VERSION,
                  alert_unselected_errors: bool = False):
         """``firmware_version``: what Firmware Version(6) reports, and the rules that follow from it
