@@ -9,7 +9,7 @@ import pytest
 from emu_board import Board, sync_writes
 from fw_helpers import DT, FAULT, STANDING, WALKING, shim
 
-TORQUE = 64
+from pengu.servo.xm430.control_table import TORQUE_ENABLE as TORQUE
 GAIT = dict(gait=0, freq_hz=1.2, hip_phase_rad=4.19, leg_amp_rad=1.0, hip_amp_rad=0.2, hip_offset_rad=0.5,
             torso_amp_rad=0.0, torso_phase_rad=0.0, ramp_s=1.0)
 

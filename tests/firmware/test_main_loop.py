@@ -7,7 +7,9 @@ from emu_board import SYNC_READ, SYNC_WRITE, Board, sync_writes, tick_to_rad
 from fw_helpers import IDLE, STANDING, shim
 from pengu.servo.xm430 import XM430Chain
 
-GOAL, TORQUE = 116, 64
+from pengu.servo.xm430 import control_table as ct
+
+GOAL, TORQUE = ct.GOAL_POSITION, ct.TORQUE_ENABLE
 
 
 @pytest.fixture

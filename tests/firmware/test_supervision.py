@@ -10,7 +10,10 @@ from fw_helpers import (DT, F_IMU_SIGN, F_SERVO, F_SERVO_VOLTAGE, FAULT, IDLE, I
                         WALKING, quat_roll_pitch, shim)
 from pengu.servo.xm430 import XM430Chain
 
-TORQUE, HW_ERROR, WATCHDOG, PROFILE_VELOCITY, GOAL, RETURN_DELAY = 64, 70, 98, 112, 116, 9
+from pengu.servo.xm430 import control_table as ct
+
+TORQUE, HW_ERROR, WATCHDOG = ct.TORQUE_ENABLE, ct.HARDWARE_ERROR, ct.BUS_WATCHDOG
+PROFILE_VELOCITY, GOAL, RETURN_DELAY = ct.PROFILE_VELOCITY, ct.GOAL_POSITION, ct.RETURN_DELAY
 OFF, ARMED, TRIPPED = 1, 2, 3
 PV_354 = shim.units.rad_s_to_profile_velocity(shim.DEFAULT_VEL_LIMIT_RAD_S)
 FACTORY_VELOCITY_LIMIT = 200

@@ -43,6 +43,8 @@ from pengu.constants import DEFAULT_SERVO_IDS, JOINTS
 from pengu.errors import LinkTimeout, ServoError
 
 from .bus import BAUD_BY_RATE, BAUD_CODES, Bus, RETURN_DELAY_US, RETURN_DELAY_UNIT_US
+# the Hardware Error Status bits: the control table's (tests/host/test_xm430_tables_agree.py ties them to xm430.h)
+from .xm430.control_table import HW_ELECTRICAL_SHOCK, HW_INPUT_VOLTAGE, HW_OVERHEATING, HW_OVERLOAD
 
 MODEL_XM430_W350 = 1020
 MIN_FIRMWARE = 38
@@ -71,7 +73,6 @@ VELOCITY_LIMIT_MAX = 1023
 #: its supply thresholds come from; tests/host/test_servo_check.py holds these to them).
 RATED_MIN_DV, RATED_MAX_DV = 100, 148
 VOLTAGE_LIMIT_LO_DV, VOLTAGE_LIMIT_HI_DV = 95, 160  # the registers' range (factory values)
-HW_INPUT_VOLTAGE, HW_OVERHEATING, HW_ELECTRICAL_SHOCK, HW_OVERLOAD = 0x01, 0x04, 0x10, 0x20
 SHUTDOWN_NEEDED = HW_OVERHEATING | HW_ELECTRICAL_SHOCK | HW_OVERLOAD  # 52, the factory value
 FIRMWARE_OVERTEMP_C = 70  # the firmware's kOverTempC (held to it by a test)
 TEMPERATURE_LIMIT_RANGE = (FIRMWARE_OVERTEMP_C + 2, 80)
