@@ -9,8 +9,9 @@
   control-rate traces.
 
 The contact metrics (duty factor, support fractions, flight) are accumulated
-online, every 1 ms substep, by ``pengu_sim.runner``. Definitions of every
-metric: the module doc of ``pengu_sim.runner``.
+online, every 1 ms substep, by the runner's measure stage
+(``pengu_sim.rollout.measure``). Definitions of every metric: the module doc
+of ``pengu_sim.runner``.
 """
 from __future__ import annotations
 

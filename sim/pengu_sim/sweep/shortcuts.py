@@ -7,11 +7,11 @@ Three, all on by default for the real runner and all off with
   runner call for as long as their servo goals are bit-identical (same model,
   same neutral pose; then the firmware's stand-up, alike for the rows of one
   plane until its IMU roll loop is blended in); it is simulated once per call
-  and forked at the first tick that differs (pengu_sim.runner). Every column
-  of every row is bit-identical.
+  and forked at the first tick that differs (pengu_sim.rollout.settle). Every
+  column of every row is bit-identical.
 - ``decided_stop`` — a rollout ends as soon as its success is decided false:
-  a flight longer than ``pengu_sim.runner.DECIDED_FLIGHT_S`` or a turn of the
-  heading through more than half a circle inside the metric window (then the
+  a flight longer than ``pengu_sim.rollout.criteria.DECIDED_FLIGHT_S`` or a
+  turn of the heading through more than half a circle inside the metric window (then the
   heading error reaches 90 deg whatever the direction of travel); the time is
   the row's ``decided_at_s`` (a fall's time for falls, which always end a
   rollout). ``success`` and ``robust`` are exact; the other metrics of such a
