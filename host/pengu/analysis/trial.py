@@ -37,7 +37,8 @@ import numpy as np
 
 from pengu.analysis.io import MocapTrial, PowerTrace, read_mocap, read_power
 from pengu.analysis.kinematics import BodyKinematics, body_kinematics
-from pengu.analysis.massmodel import G_M_S2, TOTAL_MASS_KG, MassModel, load_mass_model
+from pengu.analysis.massmodel import G_M_S2, MassModel, load_mass_model
+from pengu.study import TOTAL_MASS_KG
 from pengu.analysis.signal import DEFAULT_MAX_GAP_S, Gap, filtfilt, fill_gaps, fill_nan_linear
 from pengu.analysis.strides import Strides, detect_strides
 from pengu.errors import AnalysisError, InvalidValue
@@ -131,22 +132,6 @@ def _half_ptp_detrended(t: np.ndarray, y: np.ndarray) -> float:
     # a least-squares line would take part of the sway itself
     r = y - (y[0] + (y[-1] - y[0]) * (t - t[0]) / (t[-1] - t[0]))
     return float(0.5 * (r.max() - r.min()))
-
-
-def forward_speed(t_s: np.ndarray, com: np.ndarray, heading_xy: np.ndarray, start_s, end_s) -> float:
-    """v = Σ Δx_fwd,k / Σ Δt_k for strides [start_s[k], end_s[k]] (the definition `analyze_trial` uses).
-
-    For checking the analysis against ground truth (e.g. a simulation's own
-    COM and torso heading) over the same strides.
-    """
-    num = den = 0.0
-    for a, b in zip(start_s, end_s):
-        inner = (t_s >= a) & (t_s <= b)
-        h = _circular_mean(heading_xy[inner])
-        d = np.array([np.interp(b, t_s, com[:, j]) - np.interp(a, t_s, com[:, j]) for j in range(2)])
-        num += float(d @ h)
-        den += b - a
-    return num / den
 
 
 def analyze_trial(mocap: MocapTrial | str | Path, mass_model: MassModel | str | Path | None = None,
