@@ -21,11 +21,7 @@ SIM = ROOT / "sim" / "pengu_sim"
 SIM_COMMAND_MODULES = {"bench/warp.py"}
 #: import edges that close a cycle today, each with the reason it is still there; the set is exact
 #: (an edge that no longer exists fails the test, so that it is taken off)
-KNOWN_SIM_CYCLE_EDGES = {
-    # electrical.py reads JOINTS from pengu_sim.model, whose variants import electrical: the
-    # electrical model is being changed beside this; it should read pengu.constants.JOINTS
-    ("pengu_sim.electrical", "pengu_sim.model"),
-}
+KNOWN_SIM_CYCLE_EDGES: set[tuple[str, str]] = set()
 
 
 def module_name(path: Path) -> str:

@@ -113,7 +113,7 @@ class PowerMeter:
     """Accumulates the servos' electrical energy over the metric window of a batch of rollouts."""
 
     def __init__(self, model, layout, n: int, supply_v: float) -> None:
-        from pengu_sim.model import JOINTS
+        from pengu.constants import JOINTS
 
         self.frc = np.asarray(layout.frc)
         self.vel = np.asarray(layout.vel)

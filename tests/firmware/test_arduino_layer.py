@@ -83,7 +83,7 @@ def test_i2c_bus_recovery_path():
     assert "Wire.end()" in body and "i < 9" in body and "PIN_WIRE_SCL" in body and "begin()" in body
 
 
-# ---------------------------------------------------------------- issue 21: what the library and the core really do
+# ---------------------------------------------------------------- first power-on: what the library and the core really do
 # (the layer compiles here only against declarations, so these read the code for the choice it must make)
 
 def test_i2c_recovery_is_open_drain():

@@ -1,6 +1,6 @@
 """Host-side e-stop guarantees, through the board's main loop (pengu._shim.MainLoop) against the
 XM430 emulator: whatever the host does with its side of the link, an estop turns every servo's
-torque off in the cycle that reads it (issue 21, finding 3 and "What to build" item 4).
+torque off in the cycle that reads it.
 
 "Torque off" is read from the emulated servos themselves (Torque Enable(64) = 0), not from the
 firmware's state."""

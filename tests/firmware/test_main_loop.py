@@ -64,7 +64,7 @@ def test_info_carries_what_the_loop_knows(board):
     assert info["servo_watchdog"] == [1] * 5 and info["servo_temperature_c"] == [30.0] * 5
 
 
-# ---------------------------------------------------------------- issue 21, finding 7: the MCU watchdog and the IMU start
+# ---------------------------------------------------------------- first power-on: the MCU watchdog and the IMU start
 
 def test_the_mcu_watchdog_is_armed_before_the_imu_start_with_a_window_that_holds_it():
     """Finding 7: the watchdog was armed only after imu.begin() (whose wait for the chip id has no

@@ -8,7 +8,7 @@ import struct
 import pytest
 
 from emu_board import Board
-from fw_helpers import (BAD_STATE, BUSY, DT, FAULT, IDLE, OUT_OF_RANGE, STANDING, WALKING, quat_roll_pitch, shim)
+from fw_helpers import (BAD_STATE, BUSY, DT, FAULT, OUT_OF_RANGE, STANDING, WALKING, quat_roll_pitch, shim)
 from pengu.servo.xm430 import XM430Chain
 from test_robot import Link
 
@@ -72,7 +72,7 @@ def test_writes_are_refused_while_torque_is_on():
 
 def test_a_write_in_fault_is_allowed():
     b = Board()
-    s = b.send("estop")
+    b.send("estop")
     b.cycle(2)
     assert b.m.state == FAULT
     kind, _, reg = access(b, "servo_write", joint=LEG_L, addr=SHUTDOWN, size=1, value=0x3C)

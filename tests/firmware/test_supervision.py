@@ -279,7 +279,7 @@ def test_a_servo_of_another_model_is_never_driven():
     assert b.reg(3, PROFILE_VELOCITY) == 0 and b.reg(3, RETURN_DELAY) == 250  # not configured
 
 
-# ---------------------------------------------------------------- issue 21: what the servos really report
+# ---------------------------------------------------------------- first power-on: what the servos really report
 
 @pytest.mark.parametrize("version", [44, 48], ids=["pv-capped-v44", "pv-free-v48"])
 def test_the_robot_stands_whichever_profile_velocity_rule_the_servo_follows(version):

@@ -16,7 +16,7 @@ bad whatever the command (NaN, inf, the wrong type, a huge number, a bad
 path) must be refused, each with the exact code of its error class (the
 README's table): 2 for a bad value or input file, 3 for a port that is none,
 1 for a sweep folder held by a live process. The classes include those of
-issue 23's campaign: FIFOs as inputs and outputs, an output equal to an input
+the second hardening campaign: FIFOs as inputs and outputs, an output equal to an input
 or to another output, empty list values, titles matplotlib's mathtext cannot
 parse, /dev/full as an output, a live lock with bad fields, and truncated
 binary files (C3D).

@@ -1,4 +1,4 @@
-"""The e-stop fast path (pengu.link.fastestop, issue 23): the frame it sends is
+"""The e-stop fast path (pengu.link.fastestop): the frame it sends is
 the codec's byte for byte, it imports nothing heavy, it reaches a robot on a
 free port and through a holder's socket without a handshake, and whenever it
 cannot, the ordinary command runs and reports as before."""

@@ -1,4 +1,4 @@
-"""Regression tests for issue 23 ("Hardening, second round"): one per case the
+"""Regression tests of the second hardening campaign: one per case the
 campaign found. Each bad input gives one `error: …` line with its documented
 exit code (README table), nothing hangs, no output destroys an input, and a
 failure leaves no partial output behind."""

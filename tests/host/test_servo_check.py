@@ -1,6 +1,6 @@
 """`pengu servo check [--fix]`, the preflight, against the XM430 emulator behind a pty (as a U2D2
 presents it), driven by dynamixel-sdk: servos at their factory values, servos used in another
-robot, and a missing servo (issue 21, "What to build" item 3)."""
+robot, and a missing servo."""
 from __future__ import annotations
 
 import json

@@ -565,7 +565,7 @@ def test_dynamixel_sdk_talks_to_the_emulator(monkeypatch):
             port.closePort()
 
 
-# ---------------------------------------------------------------- rules by firmware version (issue 21)
+# ---------------------------------------------------------------- rules by firmware version
 @pytest.mark.parametrize("version, capped", [(44, True), (ct.PROFILE_VELOCITY_UNCAPPED_FROM, False), (48, False)])
 def test_profile_velocity_against_velocity_limit_follows_the_firmware_version(version, capped):
     # Older X-series text: "Profile Velocity(112) cannot exceed Velocity Limit(44)"; current text:

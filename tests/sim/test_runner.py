@@ -95,7 +95,7 @@ def test_documented_walker(name):
     """docs/walkers.md: the C6 (Gait R) and C1 (Gait U) walkers at mu = 0.1 walk forward for
     13 s by stepping, with the default trial conditions (BNO055 IMU model, pose perturbation).
 
-    The gait-check limits are issue 10's: each swing foot >= 10 mm above the floor once per
+    The gait-check limits (docs/walkers.md): each swing foot >= 10 mm above the floor once per
     stride, single support >= 10 % of the cycle, <= 4 contact changes per foot per stride,
     Gait U torso world roll <= 4 deg RMS, Gait R torso leaning toward the loaded foot >= 75 %
     of single-load time, torso goal at its clamp < 5 % of ticks. Measured (slice sweep and this

@@ -1,4 +1,4 @@
-"""Sim-to-real (issue 22): known-answer tests of `pengu sim fit` and `pengu sim replay`.
+"""Sim-to-real: known-answer tests of `pengu sim fit` and `pengu sim replay`.
 
 The robot's logs are replaced by logs of the in-process SITL
 (pengu_sim.sysid.session: SITL's own loop and firmware core, the BNO055 model's

@@ -20,7 +20,7 @@ def test_hardware_table_is_the_study_table():
     assert set(rows) == {"C1", "C3", "C4", "C6"}
     assert (rows["C6"]["fwd_speed_m_s"], rows["C6"]["fwd_speed_m_s_sd"]) == (0.261, 0.019)
     assert (rows["C3"]["foot_sideways_speed_m_s"], rows["C1"]["cot"], rows["C4"]["cot_sd"]) == (0.088, 6.41, 0.70)
-    # the hardware shows every ordering the issue names
+    # the hardware shows every ordering the comparison checks
     means = {c: {q: rows[c][q] for q, _ in hardware.QUANTITIES} for c in rows}
     assert all(hardware.orderings(means).values())
 

@@ -271,7 +271,7 @@ int main() {
     }
     const bool walking = robot.controller().state() == pengu::kStateWalking;
     const uint32_t faults = robot.controller().fault_flags();
-    // Then the worst input: kBurst heartbeats and an estop in one read (issue 21, finding 3).
+    // Then the worst input: kBurst heartbeats and an estop in one read (the e-stop guarantee).
     for (int i = 0; i < kBurst; ++i) link_.send(pengu::proto::Heartbeat{});
     link_.send(pengu::proto::Estop{});
     const uint32_t burst_bytes = static_cast<uint32_t>(link_.in_len);
