@@ -89,3 +89,36 @@ def test_cli_writes_the_fit_and_refuses_other_files(tmp_path, trials, monkeypatc
     csv.write_text("t,x\n")
     res = CliRunner().invoke(main, ["sim", "fit", "--params", "contact", str(csv)])
     assert res.exit_code == 2 and "reads walking trials with motion capture (.c3d)" in res.output
+
+
+def test_params_all_routes_the_trials_and_the_stand_logs(tmp_path, trials, monkeypatch):
+    """--params all: the .c3d files go to the contact fit, the others to the servo fit, each to its file."""
+    from pengu.cli.main import cli as main
+    from pengu_sim.sysid import cli as sysid_cli
+
+    seen = {}
+
+    def fake_servo(logs, *args, as_json):
+        seen["servo"] = list(logs)
+        seen["servo_out"] = args[4]       # (per_joint, config, mu, max_iters, out, ...)
+        return {"kind": "servo"}
+
+    def fake_mu(loaded, *, seeds):
+        seen["contact"] = [t.path for t in loaded]
+        return {"kind": contact.FILE_KIND, "mu": 0.15, "ci95": [0.14, 0.16], "determined": True, "chi2_min": 0.1,
+                "dof": 2, "rollouts": 8, "wall_s": 0.1}
+
+    monkeypatch.setattr(sysid_cli, "_fit_servo", fake_servo)
+    monkeypatch.setattr(contact, "fit_mu", fake_mu)
+    stand = tmp_path / "stand.plog"
+    stand.write_bytes(b"x")
+    res = CliRunner().invoke(main, ["sim", "fit", "--params", "all", str(stand), trials[0], "--out",
+                                    str(tmp_path / "servo.json"), "--contact-out", str(tmp_path / "contact.json"),
+                                    "--json"])
+    assert res.exit_code == 0, res.output
+    assert seen == {"servo": [str(stand)], "servo_out": str(tmp_path / "servo.json"), "contact": trials[:1]}
+    out = json.loads(res.output)
+    assert out["servo"] == {"kind": "servo"} and out["contact"]["mu"] == 0.15
+    assert json.loads((tmp_path / "contact.json").read_text())["mu"] == 0.15
+    res = CliRunner().invoke(main, ["sim", "fit", "--params", "all", trials[0]])
+    assert res.exit_code == 2 and "needs stand logs and walking trials" in res.output

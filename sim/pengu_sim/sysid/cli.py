@@ -91,9 +91,11 @@ def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu:
 
 @click.command()
 @click.argument("logs", nargs=-1, required=True, type=click.Path(dir_okay=False))
-@click.option("--params", "which", type=click.Choice(["servo", "contact"]), default="servo", show_default=True,
+@click.option("--params", "which", type=click.Choice(["servo", "contact", "all"]), default="servo",
+              show_default=True,
               help="What to identify (servo: kp, damping, armature, frictionloss, command delay, from stand "
-                   "logs; contact: the floor friction mu, from walking trials with motion capture, C3D).")
+                   "logs; contact: the floor friction mu, from walking trials with motion capture, C3D; all: "
+                   "both, the .c3d files of LOGS as the trials and the others as the stand logs).")
 @click.option("--per-joint", is_flag=True, help="One set of servo numbers per joint (default: shared by all).")
 @click.option("--config", default="C6", show_default=True, type=_CONFIGS, help="Robot configuration.")
 @click.option("--mu", type=Number(0.01, 2.0), default=0.1, show_default=True, help="Floor friction μ.")
@@ -102,6 +104,8 @@ def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu:
 @click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
               help="Where to write the identified parameters (JSON, docs/sim-to-real.md; default "
                    "servo_params.json, contact_params.json with --params contact).")
+@click.option("--contact-out", "contact_out", type=click.Path(dir_okay=False), default="contact_params.json",
+              show_default=True, help="--params all: where to write the contact fit (--out is the servo file).")
 @click.option("--seeds", type=click.IntRange(2, 20), default=2, show_default=True,
               help="--params contact: seeds of the IMU noise and pose perturbation per simulated trial.")
 @click.option("--json", "as_json", is_flag=True, help="The fit report as JSON on stdout.")
@@ -117,8 +121,8 @@ def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu:
               help="Fit the present positions only (default: positions and currents; the model's current "
                    "is the actuator torque over the XM430's 1.78 N·m/A).")
 @click.option("--verbose", is_flag=True, help="Print the optimizer's iterations.")
-def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: int, out: str | None, seeds: int,
-        as_json: bool, plots_dir: str | None, report_html: str | None, torque_limit: bool, no_current: bool, verbose: bool) -> None:
+def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: int, out: str | None,
+        contact_out: str, seeds: int, as_json: bool, plots_dir: str | None, report_html: str | None, torque_limit: bool, no_current: bool, verbose: bool) -> None:
     """Identify the servo model from stand logs (mujoco.sysid), or the floor friction from walking trials.
 
     --params servo: the logs are of the robot on a stand (`pengu gait excite`, docs/sim-to-real.md).
@@ -131,13 +135,40 @@ def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: in
     configuration and gait in their PENGU parameters); mu is fitted to each
     trial's forward speed, lateral COM sway and sideways foot speed, simulated
     with the trial's gait (pengu_sim.sysid.contact), with a 95 % interval.
-    """
-    from pengu.files import distinct_paths, input_file, output_dir, output_file
 
+    --params all: both fits, the .c3d files of LOGS as the walking trials and the
+    other files as the stand logs (--out the servo file, --contact-out the contact one).
+    """
     if which == "contact":
         _fit_contact(logs, out or "contact_params.json", seeds, as_json)
         return
-    out = out or "servo_params.json"
+    if which == "all":
+        trials = [p for p in logs if p.lower().endswith(".c3d")]
+        stand = [p for p in logs if not p.lower().endswith(".c3d")]
+        if not trials or not stand:
+            raise InvalidValue(f"--params all needs stand logs and walking trials (.c3d) among LOGS; got "
+                               f"{len(stand)} log(s) and {len(trials)} trial(s)")
+        from pengu.files import distinct_paths
+
+        servo_out = out or "servo_params.json"
+        distinct_paths({f"LOGS[{i}]": p for i, p in enumerate(logs)},
+                       {"--out": servo_out, "--contact-out": contact_out, "--report": report_html})
+        servo = _fit_servo(stand, per_joint, config, mu, max_iters, servo_out, plots_dir, report_html,
+                           torque_limit, no_current, verbose, as_json=as_json)
+        contact = _fit_contact(trials, contact_out, seeds, as_json=as_json, echo_json=False)
+        if as_json:
+            click.echo(json.dumps(strict_json({"servo": servo, "contact": contact}), indent=2))
+        return
+    rep = _fit_servo(logs, per_joint, config, mu, max_iters, out or "servo_params.json", plots_dir, report_html,
+                     torque_limit, no_current, verbose, as_json=as_json)
+    if as_json:
+        click.echo(json.dumps(strict_json(rep), indent=2))
+
+
+def _fit_servo(logs, per_joint, config, mu, max_iters, out, plots_dir, report_html, torque_limit, no_current,
+               verbose, *, as_json: bool) -> dict:
+    """`pengu sim fit --params servo`: the report (printed as text unless as_json)."""
+    from pengu.files import distinct_paths, input_file, output_dir, output_file
     from pengu_sim.sysid.fit import fit_servo, require_sysid
     from pengu_sim.sysid.logdata import load_log
 
@@ -168,8 +199,7 @@ def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: in
     if plots_dir is not None:
         rep["replays"] = _before_after(loaded, res["params"], plots_dir, config, mu)
     if as_json:
-        click.echo(json.dumps(strict_json(rep), indent=2))
-        return
+        return rep
     click.echo(f"fit of {len(logs)} log(s): {res['residuals']} residuals, {res['rollouts']} rollouts, "
                f"{res['wall_s']:.1f} s; RMS residual {res['rms_residual']:.2f} (in reading resolutions)")
     click.echo(f"{'parameter':<24} {'estimate':>12} {'95 % interval':>27} {'unit':<10}")
@@ -186,9 +216,10 @@ def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: in
     for r in rep.get("replays", []):
         click.echo(f"replay {r['log']}: worst joint RMS {r['before_pos_rms_err_deg_max']:.3f}° before, "
                    f"{r['after_pos_rms_err_deg_max']:.3f}° after ({r['before_png']}, {r['after_png']})")
+    return rep
 
 
-def _fit_contact(trials, out: str, seeds: int, as_json: bool) -> None:
+def _fit_contact(trials, out: str, seeds: int, as_json: bool, echo_json: bool = True) -> dict:
     """`pengu sim fit --params contact`: mu from walking trials (pengu_sim.sysid.contact)."""
     from pengu.files import atomic_output, distinct_paths, input_file, output_file
     from pengu_sim.sysid.contact import fit_mu, load_trial
@@ -205,15 +236,18 @@ def _fit_contact(trials, out: str, seeds: int, as_json: bool) -> None:
     res = fit_mu(loaded, seeds=tuple(range(1, seeds + 1)))
     with atomic_output(out, "contact parameters") as tmp:
         tmp.write_text(json.dumps(strict_json(res), indent=2) + "\n")
+    res = {**res, "out": out}
     if as_json:
-        click.echo(json.dumps(strict_json({**res, "out": out}), indent=2))
-        return
+        if echo_json:
+            click.echo(json.dumps(strict_json(res), indent=2))
+        return res
     lo, hi = res["ci95"]
     click.echo(f"contact fit of {len(trials)} trial(s): {res['rollouts']} rollouts, {res['wall_s']:.1f} s")
     flag = "" if res["determined"] else "  NOT DETERMINED (the interval reaches the searched range's edge)"
     click.echo(f"mu {res['mu']:.4f}  95 % interval [{lo:.4f}, {hi:.4f}]  chi2 {res['chi2_min']:.2f} "
                f"({res['dof']} dof){flag}")
     click.echo(f"written: {out} (sweep or run at this friction with --mu)")
+    return res
 
 
 def _before_after(logs, params, plots_dir: str, config: str, mu: float) -> list[dict]:
