@@ -139,8 +139,15 @@ def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: in
     --params all: both fits, the .c3d files of LOGS as the walking trials and the
     other files as the stand logs (--out the servo file, --contact-out the contact one).
     """
+    from pengu.files import output_file
+
+    # every output option is checked before anything is read, used or not (an empty or unusable
+    # path is one line naming the option, whichever --params)
+    if out is not None:
+        output_file("--out", out)
+    output_file("--contact-out", contact_out)
     if which == "contact":
-        _fit_contact(logs, out or "contact_params.json", seeds, as_json)
+        _fit_contact(logs, "contact_params.json" if out is None else out, seeds, as_json)
         return
     if which == "all":
         trials = [p for p in logs if p.lower().endswith(".c3d")]
@@ -150,7 +157,7 @@ def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: in
                                f"{len(stand)} log(s) and {len(trials)} trial(s)")
         from pengu.files import distinct_paths
 
-        servo_out = out or "servo_params.json"
+        servo_out = "servo_params.json" if out is None else out
         distinct_paths({f"LOGS[{i}]": p for i, p in enumerate(logs)},
                        {"--out": servo_out, "--contact-out": contact_out, "--report": report_html})
         servo = _fit_servo(stand, per_joint, config, mu, max_iters, servo_out, plots_dir, report_html,
@@ -159,8 +166,8 @@ def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: in
         if as_json:
             click.echo(json.dumps(strict_json({"servo": servo, "contact": contact}), indent=2))
         return
-    rep = _fit_servo(logs, per_joint, config, mu, max_iters, out or "servo_params.json", plots_dir, report_html,
-                     torque_limit, no_current, verbose, as_json=as_json)
+    rep = _fit_servo(logs, per_joint, config, mu, max_iters, "servo_params.json" if out is None else out, plots_dir,
+                     report_html, torque_limit, no_current, verbose, as_json=as_json)
     if as_json:
         click.echo(json.dumps(strict_json(rep), indent=2))
 

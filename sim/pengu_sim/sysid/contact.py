@@ -187,11 +187,11 @@ def fit_mu(trials: list[WalkingTrial], *, seeds=(1, 2), floor_sd: dict | None = 
     with tempfile.TemporaryDirectory(prefix="pengu-contact-fit-") as tmp:
         def evaluate(mus):
             for m in mus:
-                m = float(m)
+                m = float(f"{float(m):.6g}")    # one key per grid point (geomspace ends differ in the last bit)
                 if m not in curve:
                     curve[m] = chi2(trials, simulate_stats(trials, m, seeds, Path(tmp)), floor_sd)
 
-        coarse = np.geomspace(bounds[0], bounds[1], coarse_points)
+        coarse = np.array([float(f"{m:.6g}") for m in np.geomspace(bounds[0], bounds[1], coarse_points)])
         evaluate(coarse)
         k = int(np.argmin([curve[float(m)] for m in coarse]))
         lo, hi = coarse[max(k - 1, 0)], coarse[min(k + 1, coarse_points - 1)]
@@ -207,6 +207,7 @@ def fit_mu(trials: list[WalkingTrial], *, seeds=(1, 2), floor_sd: dict | None = 
             x = x1 - 0.5 * ((x1 - x0) ** 2 * (y1 - y2) - (x1 - x2) ** 2 * (y1 - y0)) / den
             estimate = float(np.clip(np.exp(x), mu[best - 1], mu[best + 1]))
     ci_lo, ci_hi, closed = _interval(mu, c)
+    estimate = float(np.clip(estimate, ci_lo, ci_hi))   # the interval is linear between the points
     return {
         "kind": FILE_KIND, "mu": estimate, "ci95": [ci_lo, ci_hi], "determined": closed,
         "chi2_min": float(c.min()), "dof": len(trials) * len(STATS) - 1,
