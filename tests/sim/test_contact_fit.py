@@ -31,7 +31,8 @@ def trials(tmp_path_factory):
 
 def test_known_answer_mu_0_15_is_recovered(trials):
     """The friction of the trials (0.15, not the model's 0.1) comes back within 10 % and inside its
-    95 % interval, from other seeds than the trials' own (measured: 0.1505, [0.135, 0.163])."""
+    95 % interval, from other seeds than the trials' own (measured on this grid: 0.1464,
+    [0.1345, 0.1607]; 0.1505, [0.135, 0.166] on the command's default grid)."""
     loaded = [contact.load_trial(p) for p in trials]
     assert [t.config for t in loaded] == ["C4", "C4"] and loaded[1].gait["f_hz"] == 1.55
     res = contact.fit_mu(loaded, seeds=(1, 2), coarse_points=9, fine_points=5)
