@@ -82,9 +82,6 @@ class RobotConstants:
         """The default gait's set_gait fields (SI) but `gait`."""
         return {si_name(k): to_si(k, v) for k, v in self.default_gait.items() if k != "gait"}
 
-    def default_limits_si(self) -> dict[str, float]:
-        return {si_name(k): to_si(k, v) for k, v in self.default_limits.items()}
-
 
 def si_name(key: str) -> str:
     """hip_phase_deg -> hip_phase_rad, vel_limit_deg_s -> vel_limit_rad_s; others unchanged."""
