@@ -57,3 +57,7 @@ TORSO_FILTER_HZ = 0.1
 
 #: The simulated trial's amplitude ramp into the gait (s).
 SIM_TRIAL_RAMP_S = 1.0
+
+#: The model's hip zero: the hip angle with the legs vertical under an upright torso.
+HIP_VERTICAL_DEG = 30.0
+HIP_VERTICAL_RAD = 0.5235987755982988

@@ -71,6 +71,8 @@ BAD = [
     ("ki_per_s = 0.3", "ki_per_s = -0.3", "must be > 0"),
     ("[sim_trial]\nramp_s = 1.0", "", "[sim_trial]: missing section"),
     ("watchdog_s = 1.0", "watchdog_s = nan", "must be a finite number"),
+    ("hip_vertical_deg = 30.0", "hip_vertical_deg = 120.0", "must lie inside the hips' range"),
+    ("[model]\nhip_vertical_deg = 30.0", "", "[model]: missing section"),
 ]
 
 
@@ -102,6 +104,21 @@ def test_a_constant_changed_without_regeneration_is_stale(tree):
     assert 'joint="hip_l" ctrlrange="-1.4 1.7"' in (tree / rcg.MJCF).read_text(encoding="utf-8")
     assert "JOINT_MAX_RAD: tuple[float, ...] = (0.5, 1.7, 1.75, 2.5, 2.5)" in \
         (tree / rcg.PY_MODULE).read_text(encoding="utf-8")
+
+
+def test_the_hip_zero_is_generated_into_the_mjcf_and_the_constants(tree):
+    """[model] hip_vertical_deg is the hips' MJCF ref (6 decimals) and pengu.constants.HIP_VERTICAL_RAD;
+    a hand-edited ref is stale."""
+    p = tree / "protocol" / "robot.toml"
+    p.write_text(ROBOT_TEXT.replace("hip_vertical_deg = 30.0", "hip_vertical_deg = 25.0"), encoding="utf-8")
+    assert run("check", "--root", str(tree)).exit_code != 0
+    assert run("gen", "--root", str(tree)).exit_code == 0
+    mjcf = (tree / rcg.MJCF).read_text(encoding="utf-8")
+    assert mjcf.count('ref="0.436332"') == 2 and 'ref="0.523599"' not in mjcf
+    assert "HIP_VERTICAL_RAD = 0.4363323129985824" in (tree / rcg.PY_MODULE).read_text(encoding="utf-8")
+    (tree / rcg.MJCF).write_text(mjcf.replace('ref="0.436332"', 'ref="0.44"', 1), encoding="utf-8")
+    r = run("check", "--root", str(tree))
+    assert r.exit_code != 0 and f"stale: {rcg.MJCF}" in r.output
 
 
 def test_an_mjcf_without_a_servo_actuator_is_stale(tree):

@@ -2,11 +2,12 @@
 
 The file declares each number the firmware, the host and the simulation
 share exactly once (joint ranges, control rate, stand-up time, the default
-gait and limits, the torso loop's gains, the simulated trial's ramp); the
+gait and limits, the torso loop's gains, the simulated trial's ramp, the
+model's hip zero); the
 joint names and their order are enum ``Joint`` of ``schema.toml`` and the
 gait codes enum ``Gait``. ``pengu.protocol.codegen`` turns the result into
-``firmware/include/pengu/robot_gen.h``, ``host/pengu/constants.py`` and the
-actuators' ``ctrlrange`` in ``sim/pengu_sim/model/pengu.xml``.
+``firmware/include/pengu/robot_gen.h``, ``host/pengu/constants.py``, the
+actuators' ``ctrlrange`` and the hips' ``ref`` in ``sim/pengu_sim/model/pengu.xml``.
 
 The loader is strict like the schema's: an unknown or missing key, a joint
 that is not enum Joint's (or out of its order), a default outside the schema
@@ -49,6 +50,7 @@ SECTIONS: dict[str, tuple[str, ...]] = {
     "default_limits": ("vel_limit_deg_s", "watchdog_s", "fall_angle_deg"),
     "torso": ("ki_per_s", "integral_max_rad", "filter_hz"),
     "sim_trial": ("ramp_s",),
+    "model": ("hip_vertical_deg",),
 }
 #: The message whose fields each default section fills.
 DEFAULT_MESSAGES = {"default_gait": "set_gait", "default_limits": "set_limits"}
@@ -70,6 +72,7 @@ class RobotConstants:
     default_limits: dict[str, Any]
     torso: dict[str, float]
     sim_trial: dict[str, float]
+    model: dict[str, float]
     gait_codes: tuple[tuple[str, int], ...]  # enum Gait, (name, value) by value
 
     def joint(self, name: str) -> JointLimits:
@@ -145,6 +148,10 @@ class _Validator:
                 self.fail(f"[torso].{k}", f"{v} must be > 0")
         if not rc.sim_trial["ramp_s"] > 0:
             self.fail("[sim_trial].ramp_s", f"{rc.sim_trial['ramp_s']} must be > 0")
+        hip, vertical = rc.joint("hip_l"), math.radians(rc.model["hip_vertical_deg"])
+        if not hip.min_rad < vertical < hip.max_rad:
+            self.fail("[model].hip_vertical_deg", f"{rc.model['hip_vertical_deg']} deg must lie inside the hips' "
+                      f"range ({hip.min_rad}, {hip.max_rad}) rad")
         return rc
 
     def section(self, name: str, keys: tuple[str, ...]) -> dict[str, Any]:

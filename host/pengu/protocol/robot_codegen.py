@@ -1,4 +1,4 @@
-"""The robot constants (protocol/robot.toml) -> C++ header, Python module, MJCF ctrlrange.
+"""The robot constants (protocol/robot.toml) -> C++ header, Python module, MJCF ctrlrange and hip ref.
 
 Called by :func:`pengu.protocol.codegen.generate`, so ``pengu protocol gen``
 writes these files and ``pengu protocol check`` names each one that is stale,
@@ -7,7 +7,8 @@ exactly like the wire code. Deterministic: the same inputs give the same bytes.
 Generated:
     firmware/include/pengu/robot_gen.h   constexpr constants of the firmware core
     host/pengu/constants.py              the same for the host and the simulation
-    sim/pengu_sim/model/pengu.xml        only each servo actuator's ctrlrange = the joint range
+    sim/pengu_sim/model/pengu.xml        only each servo actuator's ctrlrange = the joint range, and
+                                         the hips' ref = [model] hip_vertical_deg (6 decimals)
 
 A degree value is emitted to C++ as ``value_f * kDegToRad`` (float arithmetic,
 as the firmware always computed it) and to Python as ``math.radians(value)``
@@ -28,6 +29,8 @@ PY_MODULE = "host/pengu/constants.py"
 MJCF = "sim/pengu_sim/model/pengu.xml"
 #: The comment the MJCF must carry beside its actuators (so a reader knows not to edit them).
 MJCF_MARK = "ctrlrange generated from protocol/robot.toml — do not edit"
+#: the joints whose ref is the model's hip zero ([model] hip_vertical_deg)
+HIP_JOINTS = ("hip_l", "hip_r")
 
 
 def _f(v: float) -> str:
@@ -156,6 +159,10 @@ def gen_py(rc: RobotConstants, s: Schema) -> str:
     w("")
     w("#: The simulated trial's amplitude ramp into the gait (s).")
     w(f"SIM_TRIAL_RAMP_S = {rc.sim_trial['ramp_s']!r}")
+    w("")
+    w("#: The model's hip zero: the hip angle with the legs vertical under an upright torso.")
+    w(f"HIP_VERTICAL_DEG = {rc.model['hip_vertical_deg']!r}")
+    w(f"HIP_VERTICAL_RAD = {math.radians(rc.model['hip_vertical_deg'])!r}")
     return "\n".join(o) + "\n"
 
 
@@ -181,4 +188,10 @@ def splice_mjcf(text: str, rc: RobotConstants) -> str:
             raise StaleMjcf(f"{MJCF}: expected one <position joint=\"{j.name}\" … ctrlrange=…> actuator, "
                             f"found {len(hits)}")
         out = pat.sub(lambda m: m.group(1) + _ctrlrange(j) + m.group(3), out)
+    ref = f"{math.radians(rc.model['hip_vertical_deg']):.6f}"
+    for name in HIP_JOINTS:
+        pat = re.compile(r'(<joint\b[^>]*\bname="' + re.escape(name) + r'"[^>]*\bref=")([^"]*)(")')
+        if len(pat.findall(out)) != 1:
+            raise StaleMjcf(f"{MJCF}: expected one <joint name=\"{name}\" … ref=…>")
+        out = pat.sub(lambda m: m.group(1) + ref + m.group(3), out)
     return out

@@ -30,6 +30,7 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from pengu import constants
 from pengu.constants import JOINTS
 from pengu_sim.configs import HIP_AXIS_HEIGHT_M, TOTAL_MASS_KG, Config, get_config
 
@@ -45,7 +46,7 @@ ACTUATORS = tuple(f"{j}_act" for j in JOINTS)
 # Hip angle at which the legs are vertical under an upright torso (rad): the
 # hip zero sits 30 deg from it, so that the sweep's hip-offset range 20..40 deg
 # is centred on the upright pose (README "Joint zeros").
-HIP_VERTICAL_RAD = math.radians(30.0)
+HIP_VERTICAL_RAD = constants.HIP_VERTICAL_RAD      # protocol/robot.toml [model] hip_vertical_deg
 # Servo goals of the neutral standing pose (rad, JOINTS order).
 NEUTRAL_GOALS_RAD = (0.0, HIP_VERTICAL_RAD, HIP_VERTICAL_RAD, 0.0, 0.0)
 

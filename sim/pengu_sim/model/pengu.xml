@@ -79,7 +79,8 @@
 
       <!-- LEFT LEG. thigh = hip_l_link: bracket + leg (crank) servo -->
       <body name="hip_l_link" pos="0 0.055 0">
-        <!-- ref: this (vertical) pose is hip_l = +30 deg; see README "Joint zeros" -->
+        <!-- ref: this (vertical) pose is hip_l = +30 deg (generated from protocol/robot.toml [model]
+             hip_vertical_deg, 6 decimals — do not edit); see README "Joint zeros" -->
         <joint name="hip_l" class="servo" axis="0 1 0" ref="0.523599"/>
         <inertial pos="0 0 -0.035" mass="0.12" diaginertia="6.5e-5 5.8e-5 2.5e-5"/>
         <geom name="hip_l_link" class="visual" type="box" size="0.016 0.02 0.045" pos="0 0 -0.04" material="servo"/>
