@@ -200,19 +200,20 @@ def servo_file_variant(ref: str) -> Variant:
     import hashlib
     from pathlib import Path
 
+    from pengu.files import input_file, read_text_file
     from pengu_sim.model.servo_params import ServoParams
 
     path_text, _, want = ref.partition(FILE_HASH_SEP)
-    path = Path(path_text)
-    if not path.is_file():
+    if not Path(path_text).is_file():
         raise InvalidValue(f"--variant {ref}: no such servo parameter file {path_text!r} "
                            f"(or an unknown variant name; the names: {', '.join(VARIANTS)})")
-    data = path.read_bytes()
-    sha = hashlib.sha256(data).hexdigest()[:12]
+    input_file("--variant", path_text, "servo parameter file")
+    text = read_text_file("--variant", path_text, "servo parameter")      # read once: hashed and parsed
+    sha = hashlib.sha256(text.encode("utf-8")).hexdigest()[:12]
     if want and want != sha:
         raise InvalidValue(f"--variant {ref}: {path_text} has changed since (its content hash is now {sha}); "
                            "rows of the old and the new numbers are never mixed")
-    params = ServoParams.load(path_text, "--variant")
+    params = ServoParams.from_json(text, f"--variant {path_text}")
     if params.delay_s > 0.0:
         raise InvalidValue(f"--variant {ref}: delay_s {params.delay_s:g} s: the runner applies no command delay "
                            "(pengu sim replay --params does); set delay_s to 0 in a copy to run the rest")
