@@ -123,3 +123,89 @@ def test_params_all_routes_the_trials_and_the_stand_logs(tmp_path, trials, monke
     assert json.loads((tmp_path / "contact.json").read_text())["mu"] == 0.15
     res = CliRunner().invoke(main, ["sim", "fit", "--params", "all", trials[0]])
     assert res.exit_code == 2 and "needs stand logs and walking trials" in res.output
+
+
+def test_a_dip_away_from_the_best_point_makes_it_undetermined():
+    """A chaotic misfit that dips within the 95 % level away from its interval: NOT DETERMINED."""
+    x = np.array([0.005, 0.01, 0.02, 0.03, 0.04, 0.06, 0.1])
+    c = np.array([2.0, 16.0, 9.0, 0.0, 9.0, 18.0, 3.0])
+    lo, hi, closed = contact._interval(x, c)
+    assert closed and 0.02 < lo < 0.03 < hi < 0.04
+    assert contact.outside_within_level(x, c, lo, hi) == [0.005, 0.1]
+    c[0] = c[-1] = 5.0           # above the level: the interval stands alone
+    assert contact.outside_within_level(x, c, lo, hi) == []
+
+
+def test_contact_params_parse_and_set_the_model():
+    import mujoco
+
+    from pengu_sim.runner import build_rollout_model
+
+    assert contact.parse_contact_params("mu") == ()
+    assert contact.parse_contact_params("torsional, MU,timeconst") == ("timeconst", "torsional")
+    with pytest.raises(InvalidValue, match="'mu,solimp': a comma-separated list of mu, timeconst, dampratio, torsional"):
+        contact.parse_contact_params("mu,solimp")
+    with pytest.raises(InvalidValue, match="a comma-separated list"):
+        contact.parse_contact_params("mu,,")
+    for param, value, check in (
+            ("timeconst", 0.012, lambda m, i: m.pair_solref[i][0] == 0.012),
+            ("dampratio", 0.8, lambda m, i: m.pair_solref[i][1] == 0.8),
+            ("torsional", 0.02, lambda m, i: m.pair_friction[i][2] == pytest.approx(0.02 * 0.15))):
+        model = build_rollout_model("C4", 0.15, **contact.contact_model_kwargs(0.15, param, value))
+        default = build_rollout_model("C4", 0.15)
+        for name in ("foot_l_floor", "foot_r_floor"):
+            i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_PAIR, name)
+            assert check(model, i) and not check(default, i), (param, name)
+
+
+def test_cli_prints_each_profile_and_its_verdict(tmp_path, trials, monkeypatch):
+    from pengu.cli.main import cli as main
+
+    def fake_mu(loaded, *, seeds):
+        return {"kind": contact.FILE_KIND, "mu": 0.15, "ci95": [0.14, 0.16], "determined": True, "chi2_min": 0.1,
+                "dof": 2, "rollouts": 8, "wall_s": 0.1, "also_within_95": []}
+
+    def fake_profile(loaded, name, mu, *, seeds):
+        assert mu == 0.15 and seeds == (1, 2)
+        spec = contact.PROFILE_PARAMS[name]
+        det = name == "dampratio"
+        return {"param": name, "meaning": spec.meaning, "unit": spec.unit, "at_mu": mu, "best": 1.0 if det else 0.005,
+                "ci95": [0.8, 1.3] if det else [0.004, 0.1], "determined": det,
+                "also_within_95": [] if det else [0.1], "chi2_min": 0.2, "model_value": spec.model_value,
+                "chi2_model_value": 9.0, "curve": [], "bounds": list(spec.bounds), "rollouts": 28, "wall_s": 1.0}
+
+    monkeypatch.setattr(contact, "fit_mu", fake_mu)
+    monkeypatch.setattr(contact, "profile_param", fake_profile)
+    out = tmp_path / "contact.json"
+    res = CliRunner().invoke(main, ["sim", "fit", "--params", "contact", trials[0], "--out", str(out),
+                                    "--contact-params", "mu,dampratio,timeconst"])
+    assert res.exit_code == 0, res.output
+    assert "dampratio (foot-floor solref damping ratio) at mu 0.1500: best 1  95 % interval [0.8, 1.3]" in res.output
+    assert "timeconst (foot-floor solref time constant) at mu 0.1500: NOT DETERMINED over [0.005, 0.1] s" \
+        in res.output and "within the 95 % level also at 0.1" in res.output
+    assert sorted(json.loads(out.read_text())["profiles"]) == ["dampratio", "timeconst"]
+    res = CliRunner().invoke(main, ["sim", "fit", "--params", "contact", trials[0], "--contact-params", "solimp"])
+    assert res.exit_code == 2 and "--contact-params 'solimp'" in res.output
+
+
+def test_known_answer_damping_ratio_profile(tmp_path):
+    """Trials made with the contact's damping ratio 1.0 (the model's: 2.0): the profile at the
+    trials' μ refuses the model's value and finds about 1 (measured here: best 0.84, 95 % interval
+    [0.750, 1.008], χ² 1.03 against 13.5 at 2.0; docs/sim-to-real.md has the 7-point profile)."""
+    from pengu_sim.mocap_export import export_trial
+    from pengu_sim.runner import build_rollout_model
+
+    truth = 1.0
+    model = build_rollout_model("C4", TRUE_MU, **contact.contact_model_kwargs(TRUE_MU, "dampratio", truth))
+    paths = []
+    for i, (f, ph) in enumerate(GAITS):
+        p = tmp_path / f"c4_damp_{i}.c3d"
+        export_trial("C4", TRUE_MU, p, None, f_hz=f, hip_phase_deg=ph, leg_amp_deg=70.0, hip_amp_deg=12.0,
+                     hip_offset_deg=30.0, seed=0, model=model)
+        paths.append(str(p))
+    res = contact.profile_param([contact.load_trial(p) for p in paths], "dampratio", TRUE_MU, seeds=(1, 2),
+                                points=5)
+    lo, hi = res["ci95"]
+    assert res["determined"] and not res["also_within_95"], res
+    assert lo <= 1.1 * truth and hi >= 0.9 * truth, res          # the truth, within 10 % of the interval
+    assert hi < res["model_value"] and res["chi2_model_value"] > res["chi2_min"] + contact.CHI2_95, res

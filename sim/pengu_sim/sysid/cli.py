@@ -108,6 +108,10 @@ def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu:
               show_default=True, help="--params all: where to write the contact fit (--out is the servo file).")
 @click.option("--seeds", type=click.IntRange(2, 20), default=2, show_default=True,
               help="--params contact: seeds of the IMU noise and pose perturbation per simulated trial.")
+@click.option("--contact-params", "contact_params", default="mu", show_default=True, metavar="LIST",
+              help="--params contact/all: mu is fitted; add timeconst, dampratio, torsional (comma-separated) "
+                   "for a chi2 profile of each at the fitted mu, reported with its 95 % interval or as NOT "
+                   "DETERMINED (pengu_sim.sysid.contact, docs/sim-to-real.md).")
 @click.option("--json", "as_json", is_flag=True, help="The fit report as JSON on stdout.")
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False), default=None, metavar="DIR",
               help="Replay each log before (the model's numbers) and after (the fitted ones) and write "
@@ -122,7 +126,7 @@ def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu:
                    "is the actuator torque over the XM430's 1.78 N·m/A).")
 @click.option("--verbose", is_flag=True, help="Print the optimizer's iterations.")
 def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: int, out: str | None,
-        contact_out: str, seeds: int, as_json: bool, plots_dir: str | None, report_html: str | None, torque_limit: bool, no_current: bool, verbose: bool) -> None:
+        contact_out: str, seeds: int, contact_params: str, as_json: bool, plots_dir: str | None, report_html: str | None, torque_limit: bool, no_current: bool, verbose: bool) -> None:
     """Identify the servo model from stand logs (mujoco.sysid), or the floor friction from walking trials.
 
     --params servo: the logs are of the robot on a stand (`pengu gait excite`, docs/sim-to-real.md).
@@ -134,20 +138,25 @@ def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: in
     --params contact: LOGS are walking trials with motion capture (C3D with the
     configuration and gait in their PENGU parameters); mu is fitted to each
     trial's forward speed, lateral COM sway and sideways foot speed, simulated
-    with the trial's gait (pengu_sim.sysid.contact), with a 95 % interval.
+    with the trial's gait (pengu_sim.sysid.contact), with a 95 % interval;
+    --contact-params adds a chi2 profile at the fitted mu of the contact's
+    solref time constant and damping ratio and of the torsional friction,
+    each reported with its interval or as NOT DETERMINED.
 
     --params all: both fits, the .c3d files of LOGS as the walking trials and the
     other files as the stand logs (--out the servo file, --contact-out the contact one).
     """
     from pengu.files import output_file
+    from pengu_sim.sysid.contact import parse_contact_params
 
+    profiles = parse_contact_params(contact_params)
     # every output option is checked before anything is read, used or not (an empty or unusable
     # path is one line naming the option, whichever --params)
     if out is not None:
         output_file("--out", out)
     output_file("--contact-out", contact_out)
     if which == "contact":
-        _fit_contact(logs, "contact_params.json" if out is None else out, seeds, as_json)
+        _fit_contact(logs, "contact_params.json" if out is None else out, seeds, as_json, profiles=profiles)
         return
     if which == "all":
         trials = [p for p in logs if p.lower().endswith(".c3d")]
@@ -162,7 +171,7 @@ def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: in
                        {"--out": servo_out, "--contact-out": contact_out, "--report": report_html})
         servo = _fit_servo(stand, per_joint, config, mu, max_iters, servo_out, plots_dir, report_html,
                            torque_limit, no_current, verbose, as_json=as_json)
-        contact = _fit_contact(trials, contact_out, seeds, as_json=as_json, echo_json=False)
+        contact = _fit_contact(trials, contact_out, seeds, as_json=as_json, echo_json=False, profiles=profiles)
         if as_json:
             click.echo(json.dumps(strict_json({"servo": servo, "contact": contact}), indent=2))
         return
@@ -226,10 +235,12 @@ def _fit_servo(logs, per_joint, config, mu, max_iters, out, plots_dir, report_ht
     return rep
 
 
-def _fit_contact(trials, out: str, seeds: int, as_json: bool, echo_json: bool = True) -> dict:
-    """`pengu sim fit --params contact`: mu from walking trials (pengu_sim.sysid.contact)."""
+def _fit_contact(trials, out: str, seeds: int, as_json: bool, echo_json: bool = True,
+                 profiles: tuple = ()) -> dict:
+    """`pengu sim fit --params contact`: mu from walking trials, and the profiles of the other
+    contact parameters at the fitted mu (pengu_sim.sysid.contact)."""
     from pengu.files import atomic_output, distinct_paths, input_file, output_file
-    from pengu_sim.sysid.contact import fit_mu, load_trial
+    from pengu_sim.sysid.contact import fit_mu, load_trial, profile_param
 
     for p in trials:
         if not p.strip():
@@ -241,6 +252,9 @@ def _fit_contact(trials, out: str, seeds: int, as_json: bool, echo_json: bool = 
     distinct_paths({f"LOGS[{i}]": p for i, p in enumerate(trials)}, {"--out": out})
     loaded = [load_trial(p) for p in trials]
     res = fit_mu(loaded, seeds=tuple(range(1, seeds + 1)))
+    if profiles:
+        res["profiles"] = {name: profile_param(loaded, name, res["mu"], seeds=tuple(range(1, seeds + 1)))
+                           for name in profiles}
     with atomic_output(out, "contact parameters") as tmp:
         tmp.write_text(json.dumps(strict_json(res), indent=2) + "\n")
     res = {**res, "out": out}
@@ -250,9 +264,21 @@ def _fit_contact(trials, out: str, seeds: int, as_json: bool, echo_json: bool = 
         return res
     lo, hi = res["ci95"]
     click.echo(f"contact fit of {len(trials)} trial(s): {res['rollouts']} rollouts, {res['wall_s']:.1f} s")
-    flag = "" if res["determined"] else "  NOT DETERMINED (the interval reaches the searched range's edge)"
+    flag = ("" if res["determined"] else
+            f"  NOT DETERMINED (also within the 95 % level: {', '.join(f'{m:.4g}' for m in res['also_within_95'])})"
+            if res.get("also_within_95") else "  NOT DETERMINED (the interval reaches the searched range's edge)")
     click.echo(f"mu {res['mu']:.4f}  95 % interval [{lo:.4f}, {hi:.4f}]  chi2 {res['chi2_min']:.2f} "
                f"({res['dof']} dof){flag}")
+    for name, prof in res.get("profiles", {}).items():
+        plo, phi = prof["ci95"]
+        unit = f" {prof['unit']}" if prof["unit"] else ""
+        verdict = (f"best {prof['best']:.4g}{unit}  95 % interval [{plo:.4g}, {phi:.4g}]" if prof["determined"]
+                   else f"NOT DETERMINED over [{prof['bounds'][0]:g}, {prof['bounds'][1]:g}]{unit} "
+                        f"(best point {prof['best']:.4g}; within the 95 % level also at "
+                        f"{', '.join(f'{v:.4g}' for v in prof['also_within_95']) or 'the range edge'})")
+        click.echo(f"{name} ({prof['meaning']}) at mu {prof['at_mu']:.4f}: {verdict}; chi2 {prof['chi2_min']:.2f} "
+                   f"against {prof['chi2_model_value']:.2f} at the model's {prof['model_value']:g}; "
+                   f"{prof['rollouts']} rollouts, {prof['wall_s']:.1f} s")
     click.echo(f"written: {out} (sweep or run at this friction with --mu)")
     return res
 

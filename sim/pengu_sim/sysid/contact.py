@@ -28,8 +28,19 @@ on a log grid over ``MU_BOUNDS`` and refined around the best point; the 95 %
 interval is where χ² stays within ``CHI2_95`` (one parameter) of its minimum,
 and an interval that reaches a bound means μ is not determined by the trials.
 
-What is not fitted here: the contact's solref and solimp and the torsional
-friction (docs/sim-to-real.md says why).
+The other contact parameters, the foot-floor solref time constant and damping
+ratio and the torsional friction's patch length (``PROFILE_PARAMS``: bounds
+from physics, the model's value), are asked of the same statistics by a
+**profile at the fitted μ** (``profile_param``): χ² along the parameter's
+range, the others held at the model's values. Its minimum and 95 % interval
+are reported when the interval closes inside the range, and the parameter is
+NOT DETERMINED when it does not, or when a point away from the interval is
+within the 95 % level too (a chaotic walk's misfit can dip again: the trials
+then cannot tell those values apart). μ's fit applies the same rule.
+This is a profile at fixed μ, not a joint fit: a parameter that trades off
+against μ shows a narrower interval here than a joint fit would give. solimp
+is not profiled: its width (1 mm by default) shapes the first millimetre of
+sinking, which the markers do not resolve (docs/sim-to-real.md).
 """
 from __future__ import annotations
 
@@ -55,6 +66,31 @@ FLOOR_SD = {"fwd_speed_m_s": 0.002, "com_lateral_amp_m": 0.0005, "foot_sideways_
 FALL_PENALTY = 100.0      # χ² per statistic of a simulated rollout that fell
 CHI2_95 = 3.841           # χ²(1) at 95 %
 GAIT_KEYS = ("f_hz", "hip_phase_deg", "leg_amp_deg", "hip_amp_deg", "hip_offset_deg")
+
+
+@dataclass(frozen=True)
+class ProfileParam:
+    """A contact parameter profiled at the fitted μ: its meaning, unit, physical bounds, the
+    model's value and the model argument it sets."""
+
+    meaning: str
+    unit: str
+    bounds: tuple
+    model_value: float
+
+
+#: what each profiled parameter is and where its bounds come from (sim/pengu_sim/model/README.md, "Contact")
+PROFILE_PARAMS = {
+    # 2 ms: twice the 1 ms step, the stiffest MuJoCo integrates stably; 0.1 s: a sole sinking about
+    # g·tc² ≈ 0.1 m under its weight, far softer than any floor a robot walks on
+    "timeconst": ProfileParam("foot-floor solref time constant", "s", (0.005, 0.1), 0.03),
+    # 0.5: a bouncy rubber; 4: a dead foam; 1 is critical damping
+    "dampratio": ProfileParam("foot-floor solref damping ratio", "", (0.5, 4.0), 2.0),
+    # spin friction = patch × μ: the sole's contact patch radius ×2/3, 2 mm (a point) to 30 mm (the whole sole)
+    "torsional": ProfileParam("torsional friction patch length (spin friction = this × μ)", "m",
+                              (0.002, 0.03), 0.01),
+}
+PROFILE_POINTS = 7
 MIN_STRIDES = 3
 FILE_KIND = "pengu-contact-params"
 
@@ -106,9 +142,26 @@ def load_trial(path: str) -> WalkingTrial:
     return WalkingTrial(str(path), config, gait, stats)
 
 
-def simulate_stats(trials: list[WalkingTrial], mu: float, seeds, folder: Path) -> np.ndarray:
+def contact_model_kwargs(mu: float, param: str | None = None, value: float | None = None) -> dict:
+    """build_spec arguments for the model at μ with one profiled parameter (PROFILE_PARAMS) set."""
+    from pengu_sim.model.variants import Variant
+
+    if param is None:
+        return {}
+    if param not in PROFILE_PARAMS:
+        raise InvalidValue(f"contact parameter {param!r}: one of mu, {', '.join(PROFILE_PARAMS)}")
+    if param == "timeconst":
+        return {"contact_timeconst_s": float(value)}
+    if param == "dampratio":
+        return {"variant": Variant("contact-fit-dampratio", "profiled by the contact fit",
+                                   contact_dampratio=float(value))}
+    return {"torsional_m": float(value) * mu}
+
+
+def simulate_stats(trials: list[WalkingTrial], mu: float, seeds, folder: Path,
+                   model_kwargs: dict | None = None) -> np.ndarray:
     """(trials, seeds, stats) simulated at μ: each trial's gait run, exported and analysed like it
-    (NaN where the rollout fell)."""
+    (NaN where the rollout fell). model_kwargs go to the model's build (contact_model_kwargs)."""
     from pengu.analysis.trial import analyze_trial
     from pengu_sim.mocap_export import export_trial
     from pengu_sim.runner import build_rollout_model, rollout_batch
@@ -118,7 +171,7 @@ def simulate_stats(trials: list[WalkingTrial], mu: float, seeds, folder: Path) -
     for i, t in enumerate(trials):
         by_config.setdefault(t.config, []).append(i)
     for config, idx in by_config.items():
-        model = build_rollout_model(config, mu)
+        model = build_rollout_model(config, mu, **(model_kwargs or {}))
         gaits = {k: np.array([trials[i].gait[k] for i in idx]) for k in GAIT_KEYS}
         for s_i, seed in enumerate(seeds):
             rows = rollout_batch(config, mu, **gaits, model=model, seed=int(seed), record=True, early_stop=False)
@@ -127,7 +180,7 @@ def simulate_stats(trials: list[WalkingTrial], mu: float, seeds, folder: Path) -
                     continue
                 one = {k: (v[j:j + 1] if k != "trace" else {n: a[j:j + 1] for n, a in v.items()})
                        for k, v in rows.items()}
-                c3d = folder / f"mu{mu:.5f}_s{seed}_{i}.c3d"
+                c3d = folder / f"trial_s{seed}_{i}.c3d"
                 info = export_trial(config, mu, c3d, None, **{k: trials[i].gait[k] for k in GAIT_KEYS},
                                     rows=one, model=model)
                 res = analyze_trial(info["mocap"], None, None, config=config)
@@ -149,6 +202,14 @@ def chi2(trials: list[WalkingTrial], sims: np.ndarray, floor_sd: dict | None = N
             sd = float(np.std(vals, ddof=1)) if vals.size > 1 else 0.0
             total += (t.stats[name] - float(vals.mean())) ** 2 / (sd ** 2 + floor[name] ** 2)
     return total
+
+
+def outside_within_level(x: np.ndarray, c: np.ndarray, lo: float, hi: float) -> list[float]:
+    """The evaluated points outside [lo, hi] whose χ² is still within the 95 % level of the minimum:
+    a chaotic misfit can dip again away from its best point, and then the interval alone would
+    claim more than the trials show."""
+    level = float(np.min(c)) + CHI2_95
+    return [float(v) for v, k in zip(x, c) if (v < lo or v > hi) and k <= level]
 
 
 def _interval(mu: np.ndarray, c: np.ndarray) -> tuple[float, float, bool]:
@@ -208,8 +269,10 @@ def fit_mu(trials: list[WalkingTrial], *, seeds=(1, 2), floor_sd: dict | None = 
             estimate = float(np.clip(np.exp(x), mu[best - 1], mu[best + 1]))
     ci_lo, ci_hi, closed = _interval(mu, c)
     estimate = float(np.clip(estimate, ci_lo, ci_hi))   # the interval is linear between the points
+    elsewhere = outside_within_level(mu, c, ci_lo, ci_hi)
     return {
-        "kind": FILE_KIND, "mu": estimate, "ci95": [ci_lo, ci_hi], "determined": closed,
+        "kind": FILE_KIND, "mu": estimate, "ci95": [ci_lo, ci_hi], "determined": closed and not elsewhere,
+        "also_within_95": elsewhere,
         "chi2_min": float(c.min()), "dof": len(trials) * len(STATS) - 1,
         "curve": [[float(m), float(v)] for m, v in zip(mu, c)],
         "trials": [{"path": t.path, "config": t.config, "gait": t.gait, "observed": t.stats} for t in trials],
@@ -217,3 +280,46 @@ def fit_mu(trials: list[WalkingTrial], *, seeds=(1, 2), floor_sd: dict | None = 
         "bounds": list(bounds), "rollouts": len(mu) * len(trials) * len(seeds),
         "wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
     }
+
+
+def profile_param(trials: list[WalkingTrial], param: str, mu: float, *, seeds=(1, 2),
+                  floor_sd: dict | None = None, points: int = PROFILE_POINTS) -> dict:
+    """χ² of the trials along one contact parameter's range at μ (module doc): the best point, the
+    95 % interval, whether it closes inside the range, and the curve. The model's own value is
+    always among the points, so its χ² is reported beside the best."""
+    if param not in PROFILE_PARAMS:
+        raise InvalidValue(f"contact parameter {param!r}: one of mu, {', '.join(PROFILE_PARAMS)}")
+    if not trials:
+        raise InvalidValue("no walking trials to fit")
+    if len(seeds) < 2:
+        raise InvalidValue(f"seeds {list(seeds)}: at least two, for the simulated spread")
+    spec = PROFILE_PARAMS[param]
+    values = sorted({float(f"{v:.6g}") for v in np.geomspace(spec.bounds[0], spec.bounds[1], points)}
+                    | {spec.model_value})
+    t0, c0 = time.perf_counter(), time.process_time()
+    with tempfile.TemporaryDirectory(prefix="pengu-contact-profile-") as tmp:
+        c = np.array([chi2(trials, simulate_stats(trials, mu, seeds, Path(tmp), contact_model_kwargs(mu, param, v)),
+                           floor_sd) for v in values])
+    x = np.array(values)
+    best = int(np.argmin(c))
+    lo, hi, closed = _interval(x, c)
+    elsewhere = outside_within_level(x, c, lo, hi)
+    return {
+        "param": param, "meaning": spec.meaning, "unit": spec.unit, "at_mu": float(mu),
+        "best": float(x[best]), "ci95": [lo, hi], "determined": closed and not elsewhere,
+        "also_within_95": elsewhere, "chi2_min": float(c[best]),
+        "model_value": spec.model_value, "chi2_model_value": float(c[values.index(spec.model_value)]),
+        "curve": [[float(v), float(k)] for v, k in zip(x, c)], "bounds": list(spec.bounds),
+        "rollouts": len(values) * len(trials) * len(seeds),
+        "wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
+    }
+
+
+def parse_contact_params(text: str) -> tuple[str, ...]:
+    """``mu[,timeconst,dampratio,torsional]`` → the parameters in that order; μ is always fitted."""
+    names = [t.strip().lower() for t in str(text).split(",")]
+    allowed = ("mu", *PROFILE_PARAMS)
+    bad = [n for n in names if n not in allowed]
+    if bad or not names:
+        raise InvalidValue(f"--contact-params {text!r}: a comma-separated list of {', '.join(allowed)}")
+    return tuple(n for n in PROFILE_PARAMS if n in names)
