@@ -236,7 +236,7 @@ static void bind_constants(nb::module_& m) {
         m.attr("JOINT_MAX_RAD") = nb::tuple(hi);
     }
     m.attr("DEFAULT_VEL_LIMIT_RAD_S") = kDefaultVelLimitRadS;
-    m.attr("SERVO_RATED_MIN_V") = xm430::kRatedMinV;  // the supply thresholds' one place (pengu/xm430.h)
+    m.attr("SERVO_RATED_MIN_V") = xm430::kRatedMinV;  // the supply thresholds' one place (pengu/xm430_gen.h)
     m.attr("SERVO_RATED_MAX_V") = xm430::kRatedMaxV;
     m.attr("OVERTEMP_C") = kOverTempC;
     m.attr("DEFAULT_WATCHDOG_S") = kDefaultWatchdogS;

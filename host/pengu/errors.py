@@ -163,6 +163,12 @@ class RobotConstantsError(SchemaError):
     exit_code = 2
 
 
+class XM430DescriptionError(SchemaError):
+    """protocol/xm430.toml has a value the loader refuses."""
+
+    exit_code = 2
+
+
 class StaleMjcf(SchemaError):
     """The MJCF lacks a servo actuator the generator has to write the range of."""
 

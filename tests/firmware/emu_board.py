@@ -7,13 +7,14 @@ import struct
 
 from fw_helpers import DT, MSG, quat_roll_pitch, shim
 from pengu.servo.xm430 import XM430Chain
+from pengu.servo.xm430 import control_table as ct
 
 NAMES = {v: k for k, v in MSG.items()}
 SYNC_WRITE, SYNC_READ = 0x83, 0x82
 
 
 def tick_to_rad(tick: float) -> float:
-    return (tick - 2048) * 2 * math.pi / 4096
+    return (tick - ct.CENTER_TICK) * 2 * math.pi / ct.PULSES_PER_REV
 
 
 class Board:

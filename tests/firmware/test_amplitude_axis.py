@@ -16,7 +16,7 @@ import numpy as np
 
 from fw_helpers import DT, LEG_L, shim
 
-TICK_DEG = 360.0 / 4096
+TICK_DEG = 360.0 / shim.units.TICKS_PER_REV  # the firmware's (generated from protocol/xm430.toml)
 GRID_F_HZ = np.round(np.arange(1.20, 2.0001, 0.05), 2)
 GRID_A_LEG_DEG = range(70, 131, 5)
 

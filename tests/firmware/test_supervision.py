@@ -13,7 +13,7 @@ from pengu.servo.xm430 import XM430Chain
 from pengu.servo.xm430 import control_table as ct
 
 TORQUE, HW_ERROR, WATCHDOG = ct.TORQUE_ENABLE, ct.HARDWARE_ERROR, ct.BUS_WATCHDOG
-PROFILE_VELOCITY, GOAL, RETURN_DELAY = ct.PROFILE_VELOCITY, ct.GOAL_POSITION, ct.RETURN_DELAY
+PROFILE_VELOCITY, GOAL, RETURN_DELAY_TIME = ct.PROFILE_VELOCITY, ct.GOAL_POSITION, ct.RETURN_DELAY_TIME
 OFF, ARMED, TRIPPED = 1, 2, 3
 PV_354 = shim.units.rad_s_to_profile_velocity(shim.DEFAULT_VEL_LIMIT_RAD_S)
 FACTORY_VELOCITY_LIMIT = 200
@@ -68,7 +68,7 @@ def test_servos_powered_after_the_board_are_found_and_configured():
     info = b.info()
     assert info["servos_found"] == 0x1F and info["servo_model"] == [1020] * 5
     assert [b.reg(i, PROFILE_VELOCITY) for i in range(1, 6)] == [PV_FACTORY] * 5
-    assert [b.reg(i, RETURN_DELAY) for i in range(1, 6)] == [10] * 5
+    assert [b.reg(i, RETURN_DELAY_TIME) for i in range(1, 6)] == [10] * 5
     b.stand()
     walk(b)
 
@@ -256,7 +256,7 @@ def test_a_missing_imu_is_retried_and_reported():
 
 def test_return_delay_time_is_set_at_configure():
     b = Board(XM430Chain(return_delay=250))  # factory 500 us
-    assert [b.reg(i, RETURN_DELAY) for i in range(1, 6)] == [10] * 5
+    assert [b.reg(i, RETURN_DELAY_TIME) for i in range(1, 6)] == [10] * 5
     b.cycle(1)
     assert b.m.last_cycle_bus_s < 2.6e-3  # one sync read of 5 + one check; 4.7 ms at the factory 500 us
 
@@ -276,7 +276,7 @@ def test_a_servo_of_another_model_is_never_driven():
     b = Board(chain)
     info = b.info()
     assert info["servo_model"][2] == 1060 and info["servos_found"] == 0b11011
-    assert b.reg(3, PROFILE_VELOCITY) == 0 and b.reg(3, RETURN_DELAY) == 250  # not configured
+    assert b.reg(3, PROFILE_VELOCITY) == 0 and b.reg(3, RETURN_DELAY_TIME) == 250  # not configured
 
 
 # ---------------------------------------------------------------- first power-on: what the servos really report

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import pytest
 
+from pengu.servo.xm430 import control_table as ct
 from test_target_build import CFLAGS, CORE, CXX
 
 HERE = Path(__file__).parent / "target_qemu"
@@ -52,7 +53,9 @@ CPU_HZ = 48e6        # SAMD21 on the MKR WiFi 1010
 CPI_WORST = 2.0      # Cortex-M0+: loads, stores and taken branches take 2 cycles, flash 1 wait state
 IMU_S = 0.5e-3       # BNO055 quaternion + gyro over 400 kHz I2C
 BOARD_SHARE = 0.5    # of the CPU time left, kept for the board layer and margin
-READ_ADDR, READ_LEN, GOAL_ADDR = 126, 21, 116  # firmware/src/arduino/dxl_bus.h
+#: the firmware's present block (xm430::kAddrPresentBlock .. Present Temperature) and Goal Position
+READ_ADDR, GOAL_ADDR = ct.PRESENT_CURRENT, ct.GOAL_POSITION
+READ_LEN = ct.PRESENT_TEMPERATURE + ct.BY_ADDR[ct.PRESENT_TEMPERATURE].size - READ_ADDR
 
 
 def tools():
@@ -74,7 +77,7 @@ def bus_time_s(return_delay: int) -> float:
     chain = XM430Chain(ids=(1, 2, 3, 4, 5), return_delay=return_delay)
     sread = pk.build(0xFE, pk.SYNC_READ, struct.pack("<HH", READ_ADDR, READ_LEN) + bytes(range(1, 6)))
     swrite = pk.build(0xFE, pk.SYNC_WRITE, struct.pack("<HH", GOAL_ADDR, 4) +
-                      b"".join(bytes([i]) + struct.pack("<i", 2048) for i in range(1, 6)))
+                      b"".join(bytes([i]) + struct.pack("<i", ct.CENTER_TICK) for i in range(1, 6)))
     return chain.reply_delay_s(sread) + chain.reply_delay_s(swrite)
 
 

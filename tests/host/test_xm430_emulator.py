@@ -141,11 +141,11 @@ def test_eeprom_is_writable_only_with_torque_off():
     # -> Access Error (0x07: "write ... in the ROM domain while in a state of Torque Enable").
     c = XM430Chain(ids=(1,))
     assert w(c, 1, ct.TORQUE_ENABLE, 1) == 0
-    assert w(c, 1, ct.RETURN_DELAY, 10) == pk.ERR_ACCESS
+    assert w(c, 1, ct.RETURN_DELAY_TIME, 10) == pk.ERR_ACCESS
     assert w(c, 1, ct.OPERATING_MODE, 4) == pk.ERR_ACCESS
-    assert c.servo(1).get(ct.RETURN_DELAY) == 250
+    assert c.servo(1).get(ct.RETURN_DELAY_TIME) == 250
     assert w(c, 1, ct.TORQUE_ENABLE, 0) == 0
-    assert w(c, 1, ct.RETURN_DELAY, 10) == 0
+    assert w(c, 1, ct.RETURN_DELAY_TIME, 10) == 0
 
 
 def test_write_errors_follow_the_protocol_table():
@@ -154,9 +154,9 @@ def test_write_errors_follow_the_protocol_table():
     assert status(write(c, 1, 99, b"\x00")).error == pk.ERR_ACCESS   # undefined address
     assert status(write(c, 1, 98, b"\x05\x00")).error == pk.ERR_ACCESS  # Bus Watchdog is 1 byte
     assert status(write(c, 1, 116, b"\x00\x08")).error == pk.ERR_DATA_LENGTH  # 2 of 4 bytes
-    assert w(c, 1, ct.RETURN_DELAY, 255) == pk.ERR_DATA_RANGE        # range 0 ~ 254
+    assert w(c, 1, ct.RETURN_DELAY_TIME, 255) == pk.ERR_DATA_RANGE        # range 0 ~ 254
     assert w(c, 1, ct.OPERATING_MODE, 2) == pk.ERR_DATA_RANGE        # 0,1,3,4,5,16
-    assert w(c, 1, ct.MIN_VOLTAGE, 70) == pk.ERR_DATA_RANGE          # 95 ~ 160: not below 9.5 V
+    assert w(c, 1, ct.MIN_VOLTAGE_LIMIT, 70) == pk.ERR_DATA_RANGE          # 95 ~ 160: not below 9.5 V
     assert w(c, 1, ct.GOAL_POSITION, 4096) == pk.ERR_DATA_LIMIT      # > Max Position Limit(48)
     assert status(c.transact(pk.build(1, 0x77))).error == pk.ERR_INSTRUCTION
     assert c.servo(1).get(ct.GOAL_POSITION) == 2048
@@ -170,7 +170,7 @@ def test_id_and_baud_writes_answer_first_then_apply():
     assert w(c, 7, ct.BAUD_RATE, 3) == 0                 # 1 Mbps
     assert c.transact(pk.build(7, pk.PING)) == b""       # still talking at 57600
     c.set_bus_baud(1_000_000)
-    assert status(c.transact(pk.build(7, pk.PING))).data == struct.pack("<HB", 1020, ct.FIRMWARE_VERSION)
+    assert status(c.transact(pk.build(7, pk.PING))).data == struct.pack("<HB", 1020, ct.DEFAULT_FIRMWARE_VERSION)
 
 
 def test_status_return_level():
@@ -190,7 +190,7 @@ def test_reg_write_and_action():
     c = XM430Chain(ids=(1, 2))
     for i in (1, 2):
         assert status(c.transact(pk.build(i, pk.REG_WRITE, struct.pack("<Hi", 116, 1000 + i)))).error == 0
-        assert c.servo(i).get(ct.REGISTERED) == 1 and c.servo(i).get(ct.GOAL_POSITION) == 2048
+        assert c.servo(i).get(ct.REGISTERED_INSTRUCTION) == 1 and c.servo(i).get(ct.GOAL_POSITION) == 2048
     assert c.transact(pk.build(0xFE, pk.ACTION)) == b""
     assert [c.servo(i).get(ct.GOAL_POSITION) for i in (1, 2)] == [1001, 1002]
     assert status(c.transact(pk.build(1, pk.ACTION))).error == pk.ERR_INSTRUCTION
@@ -198,10 +198,10 @@ def test_reg_write_and_action():
 
 def test_factory_reset_keeps_id_and_baud_with_option_2():
     c = XM430Chain(ids=(4,))
-    w(c, 4, ct.RETURN_DELAY, 5)
+    w(c, 4, ct.RETURN_DELAY_TIME, 5)
     assert status(c.transact(pk.build(4, pk.FACTORY_RESET, b"\x02"))).error == 0
     s = c.servo(4)
-    assert (s.id, s.baud, s.get(ct.RETURN_DELAY)) == (4, 1_000_000, 250)
+    assert (s.id, s.baud, s.get(ct.RETURN_DELAY_TIME)) == (4, 1_000_000, 250)
 
 
 # ---------------------------------------------------------------- timing
@@ -211,9 +211,9 @@ def test_return_delay_time_is_the_reply_delay():
     c = XM430Chain(ids=(1,))
     ping = pk.build(1, pk.PING)
     assert c.reply_delay_s(ping) == pytest.approx(240e-6 + 500e-6)
-    w(c, 1, ct.RETURN_DELAY, 10)
+    w(c, 1, ct.RETURN_DELAY_TIME, 10)
     assert c.reply_delay_s(ping) == pytest.approx(240e-6 + 20e-6)
-    assert c.servo(1).get(ct.RETURN_DELAY) == 10  # reply_delay_s changed nothing
+    assert c.servo(1).get(ct.RETURN_DELAY_TIME) == 10  # reply_delay_s changed nothing
     assert c.exchange_time_s(ping, c.transact(ping)) == pytest.approx(260e-6)
 
 
@@ -237,9 +237,9 @@ def test_input_voltage_outside_the_limits_is_not_detected_unless_shutdown_select
     # shutdown. The factory 52 (0x34) lacks Input Voltage (0x01): at 7.4 V, below Min Voltage
     # Limit 9.5 V, Hardware Error Status(70) stays 0, no Alert bit, torque available.
     c = XM430Chain(ids=(1,))
-    assert value(c, 1, ct.PRESENT_VOLTAGE) == 120
+    assert value(c, 1, ct.PRESENT_INPUT_VOLTAGE) == 120
     c.set_input_voltage(7.4)
-    assert value(c, 1, ct.PRESENT_VOLTAGE) == 74  # the reading follows the supply
+    assert value(c, 1, ct.PRESENT_INPUT_VOLTAGE) == 74  # the reading follows the supply
     assert value(c, 1, ct.HARDWARE_ERROR) == 0
     assert status(c.transact(pk.build(1, pk.PING))).error == 0
     assert status(write(c, 1, ct.TORQUE_ENABLE, b"\x01")).error == 0 and c.servo(1).torque
@@ -301,7 +301,7 @@ def test_overheating_from_the_temperature_limit():
 
 def test_reboot_and_power_cycle_reset_ram_keep_eeprom():
     c = XM430Chain(ids=(1,))
-    w(c, 1, ct.RETURN_DELAY, 10)
+    w(c, 1, ct.RETURN_DELAY_TIME, 10)
     w(c, 1, ct.PROFILE_VELOCITY, 100)
     w(c, 1, ct.BUS_WATCHDOG, 5)
     w(c, 1, ct.TORQUE_ENABLE, 1)
@@ -309,7 +309,7 @@ def test_reboot_and_power_cycle_reset_ram_keep_eeprom():
     assert c.transact(pk.build(1, pk.PING)) == b""
     c.power_on(1)
     s = c.servo(1)
-    assert (s.get(ct.RETURN_DELAY), s.get(ct.PROFILE_VELOCITY), s.get(ct.BUS_WATCHDOG), s.torque) == \
+    assert (s.get(ct.RETURN_DELAY_TIME), s.get(ct.PROFILE_VELOCITY), s.get(ct.BUS_WATCHDOG), s.torque) == \
         (10, 0, 0, False)
 
 

@@ -100,10 +100,11 @@ def reference_parse(data: bytes, sizes: dict[int, int], schema_hash: int, max_pa
 
 
 def copy_protocol_tree(dst: Path, generated) -> Path:
-    """dst laid out like the repository: the schema, the robot constants and the given generated files."""
+    """dst laid out like the repository: the schema, the robot constants, the XM430 description and
+    the given generated files."""
     import shutil
 
-    for rel in ["protocol/schema.toml", "protocol/robot.toml", *generated]:
+    for rel in ["protocol/schema.toml", "protocol/robot.toml", "protocol/xm430.toml", *generated]:
         out = dst / rel
         out.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(REPO / rel, out)

@@ -20,14 +20,17 @@ from pengu.cli.main import cli
 from pengu.constants import JOINTS
 from pengu.protocol import codegen
 from pengu.protocol import robot_codegen as rcg
+from pengu.protocol import xm430_codegen as xcg
 from pengu.protocol.schema import REPO_ROOT
 from protocol_testlib import copy_protocol_tree, run_protocol
 
 #: Generated from the schema (whose hash they carry) ...
 SCHEMA_GENERATED = [codegen.CPP_HEADER, codegen.PY_TABLE, codegen.README, codegen.VECTORS, codegen.BAD_VECTORS]
-#: ... and from the robot constants.
+#: ... from the robot constants ...
 ROBOT_GENERATED = [rcg.CPP_HEADER, rcg.PY_MODULE, rcg.MJCF]
-GENERATED = SCHEMA_GENERATED + ROBOT_GENERATED
+#: ... and from the XM430 description.
+XM430_GENERATED = [xcg.CPP_HEADER, xcg.PY_MODULE]
+GENERATED = SCHEMA_GENERATED + ROBOT_GENERATED + XM430_GENERATED
 
 
 @pytest.fixture
@@ -90,7 +93,8 @@ def test_generation_from_scratch_reproduces_the_committed_files(tmp_path):
         for rel in outputs:
             text = (root / rel).read_text(encoding="utf-8")
             assert (root / rel).read_bytes() == (REPO_ROOT / rel).read_bytes(), f"{rel} (PYTHONHASHSEED={seed})"
-            mark = {rcg.MJCF: rcg.MJCF_MARK, rcg.CPP_HEADER: rcg.HEADER_LINE, rcg.PY_MODULE: rcg.HEADER_LINE}
+            mark = {rcg.MJCF: rcg.MJCF_MARK, rcg.CPP_HEADER: rcg.HEADER_LINE, rcg.PY_MODULE: rcg.HEADER_LINE,
+                    xcg.CPP_HEADER: xcg.HEADER_LINE, xcg.PY_MODULE: xcg.HEADER_LINE}
             assert mark.get(rel, codegen.HEADER_LINE) in text, rel
             assert "20" + "26-" not in text  # no dates
             assert text.endswith("\n")
@@ -139,6 +143,34 @@ def test_check_fails_after_schema_change_without_regeneration(tree):
     assert run("gen", "--root", str(tree)).exit_code == 0
     assert run("check", "--root", str(tree)).exit_code == 0
     assert "kFreqHzMax = 2.6f" in (tree / codegen.CPP_HEADER).read_text(encoding="utf-8")
+
+
+def test_check_fails_after_xm430_change_without_regeneration(tree):
+    """A planted change of the XM430 description (Goal Position moved) makes exactly its two
+    generated files stale; gen writes the new address into both."""
+    desc = tree / "protocol" / "xm430.toml"
+    text = desc.read_text(encoding="utf-8")
+    old = '{ addr = 116, size = 4, key = "goal_position"'
+    assert text.count(old) == 1
+    desc.write_text(text.replace(old, '{ addr = 117, size = 4, key = "goal_position"'), encoding="utf-8")
+    r = run("check", "--root", str(tree))
+    assert r.exit_code != 0
+    stale = {line.split("stale: ", 1)[1] for line in r.output.splitlines() if line.startswith("stale: ")}
+    assert stale == set(XM430_GENERATED)
+    assert run("gen", "--root", str(tree)).exit_code == 0
+    assert run("check", "--root", str(tree)).exit_code == 0
+    assert "constexpr uint16_t kAddrGoalPosition = 117;" in (tree / xcg.CPP_HEADER).read_text(encoding="utf-8")
+    assert "\nGOAL_POSITION = 117\n" in (tree / xcg.PY_MODULE).read_text(encoding="utf-8")
+
+
+def test_broken_xm430_description_is_a_clear_error(tree):
+    desc = tree / "protocol" / "xm430.toml"
+    text = desc.read_text(encoding="utf-8")
+    desc.write_text(text.replace('{ addr = 64, size = 1, key = "torque_enable"', '{ addr = 64, size = 3, key = "torque_enable"'),
+                    encoding="utf-8")
+    r = CliRunner().invoke(cli, ["protocol", "check", "--root", str(tree)])
+    assert r.exit_code != 0
+    assert "(Torque Enable).size: 3 must be 1, 2 or 4" in r.output
 
 
 def test_doc_only_change_is_stale_but_keeps_the_hash(tree):

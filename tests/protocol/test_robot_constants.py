@@ -23,6 +23,7 @@ from pengu import constants as C
 from pengu.cli.main import cli
 from pengu.protocol import codegen
 from pengu.protocol import robot_codegen as rcg
+from pengu.protocol import xm430_codegen as xcg
 from pengu.protocol.robot import ROBOT_PATH, RobotConstantsError, load_robot, parse_robot
 from pengu.protocol.schema import REPO_ROOT, load_schema
 from protocol_testlib import copy_protocol_tree, run_protocol
@@ -31,6 +32,7 @@ SCHEMA = load_schema()
 ROBOT_TEXT = ROBOT_PATH.read_text(encoding="utf-8")
 SCHEMA_FILES = [codegen.CPP_HEADER, codegen.PY_TABLE, codegen.README, codegen.VECTORS, codegen.BAD_VECTORS]
 ROBOT_FILES = [rcg.CPP_HEADER, rcg.PY_MODULE, rcg.MJCF]
+XM430_FILES = [xcg.CPP_HEADER, xcg.PY_MODULE]
 
 
 def f32(v: float) -> float:
@@ -39,7 +41,7 @@ def f32(v: float) -> float:
 
 @pytest.fixture
 def tree(tmp_path: Path) -> Path:
-    return copy_protocol_tree(tmp_path, [*SCHEMA_FILES, *ROBOT_FILES])
+    return copy_protocol_tree(tmp_path, [*SCHEMA_FILES, *ROBOT_FILES, *XM430_FILES])
 
 
 run = run_protocol

@@ -1,18 +1,17 @@
 // Unit conversion between SI and the XM430-W350-T's raw register units
 // (docs/DESIGN.md §1). The only place where ticks and raw counts appear in the core.
+// The units themselves (kTicksPerRev 4096, kCenterTick 2048, kMaxTick 4095,
+// kAmpPerCurrentUnit 2.69 mA, kVoltPerVoltageUnit 0.1 V, kRpmPerVelocityUnit
+// 0.229 rev/min) are generated from protocol/xm430.toml (pengu/xm430_gen.h).
 #pragma once
 #include <cstdint>
+
+#include "pengu/xm430_gen.h"
 
 namespace pengu {
 namespace units {
 
-constexpr int32_t kTicksPerRev = 4096;             // 0.088 deg per tick
-constexpr int32_t kCenterTick = 2048;              // servo angle 0 rad (horn centred)
-constexpr int32_t kMaxTick = 4095;                 // position mode range 0..4095
-constexpr float kRadPerTick = 6.28318530717959f / 4096.0f;
-constexpr float kAmpPerCurrentUnit = 0.00269f;     // Present Current: 2.69 mA/unit
-constexpr float kVoltPerVoltageUnit = 0.1f;        // Present Input Voltage: 0.1 V/unit
-constexpr float kRpmPerVelocityUnit = 0.229f;      // Profile / Present Velocity: 0.229 rev/min/unit
+constexpr float kRadPerTick = 6.28318530717959f / static_cast<float>(kTicksPerRev);  // 0.088 deg per tick
 constexpr float kRadSPerVelocityUnit = kRpmPerVelocityUnit * 6.28318530717959f / 60.0f;
 
 // Servo angle (0 rad at tick 2048) to the nearest Goal Position tick, clamped

@@ -12,13 +12,14 @@
 
 #include "pengu/config.h"
 #include "pengu/hal/servo_bus.h"
+#include "pengu/xm430.h"
 
 namespace pengu {
 namespace arduino {
 
 class DxlBus : public hal::ServoBus {
 public:
-    static constexpr uint8_t kMaxSyncLen = 21;  // the present block (Present Current .. Temperature)
+    static constexpr uint8_t kMaxSyncLen = xm430::kPresentBlockLen;  // the present block (Present Current .. Temperature)
     static constexpr uint8_t kMaxWriteLen = 4;
 
     explicit DxlBus(Dynamixel2Arduino& dxl) : dxl_(dxl) {}

@@ -368,7 +368,8 @@ void ServoSupervisor::access(hal::ServoBus& bus, const ServoRequest& q, ServoAcc
                       static_cast<uint8_t>(hal::Status::kRefused) == kServoResultRefused,
                   "enum ServoResult follows hal::Status");
     r = ServoAccessResult{};
-    if (q.joint >= kNumJoints || (q.size != 1 && q.size != 2 && q.size != 4) || q.addr + q.size > xm430::kTableSize) {
+    if (q.joint >= kNumJoints || (q.size != 1 && q.size != 2 && q.size != 4) ||
+        q.addr + q.size > xm430::kServoAccessEnd) {
         r.result = kServoResultRefused;
         return;
     }

@@ -104,7 +104,7 @@ int servo_access_field(const Msg& m) {
     const int bad = proto::validate(m);
     if (bad >= 0) return bad;
     if (m.size != 1 && m.size != 2 && m.size != 4) return Msg::kFieldSize;
-    if (m.addr + m.size > xm430::kTableSize) return Msg::kFieldAddr;
+    if (m.addr + m.size > xm430::kServoAccessEnd) return Msg::kFieldAddr;
     return -1;
 }
 }  // namespace

@@ -4,7 +4,7 @@ Deterministic (no timestamps, no dict-order surprises): running it twice
 gives byte-identical files, which is what ``pengu protocol check`` relies on.
 
 Backends, one per output language: codegen_cpp, codegen_py, codegen_readme (and
-vectors, robot_codegen); this module is the driver.
+vectors, robot_codegen, xm430_codegen); this module is the driver.
 
 API::
 
@@ -22,6 +22,9 @@ and, from protocol/robot.toml (pengu.protocol.robot_codegen):
     firmware/include/pengu/robot_gen.h      the core's robot constants
     host/pengu/constants.py                 the same for the host and the simulation
     sim/pengu_sim/model/pengu.xml           only the servo actuators' ctrlrange
+and, from protocol/xm430.toml (pengu.protocol.xm430_codegen):
+    firmware/include/pengu/xm430_gen.h      the XM430's control table, bits and units for the core
+    host/pengu/servo/xm430/generated.py     the same for the host, the emulator and the simulation
 """
 from __future__ import annotations
 
@@ -51,12 +54,15 @@ def generate(s: Schema | None = None, root: Path | None = None) -> dict[str, str
     """Every generated file's text, keyed by path relative to the repository root."""
     from pengu.protocol import robot_codegen as rcg
     from pengu.protocol import vectors
+    from pengu.protocol import xm430_codegen as xcg
     from pengu.protocol.robot import load_robot
+    from pengu.protocol.xm430 import load_xm430
 
     root = Path(root) if root is not None else sch.REPO_ROOT
     if s is None:
         s = sch.load_schema(root / "protocol" / "schema.toml")
     rc = load_robot(s, root / "protocol" / "robot.toml")
+    xm = load_xm430(root / "protocol" / "xm430.toml")
     readme_path = root / README
     current = readme_path.read_text(encoding="utf-8") if readme_path.exists() else None
     mjcf_path = root / rcg.MJCF
@@ -71,6 +77,8 @@ def generate(s: Schema | None = None, root: Path | None = None) -> dict[str, str
         rcg.CPP_HEADER: rcg.gen_cpp(rc, s),
         rcg.PY_MODULE: rcg.gen_py(rc, s),
         rcg.MJCF: rcg.splice_mjcf(mjcf_path.read_text(encoding="utf-8"), rc),
+        xcg.CPP_HEADER: xcg.gen_cpp(xm),
+        xcg.PY_MODULE: xcg.gen_py(xm),
     }
 
 

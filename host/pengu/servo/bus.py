@@ -20,16 +20,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from pengu.errors import InvalidValue, LinkTimeout, PortError, ServoError
-# the addresses: the XM430 control table (the emulator's, checked against the e-Manual)
+# the addresses, codes and units: the XM430 description (protocol/xm430.toml, generated)
 from pengu.servo.xm430.control_table import BAUD_CODES as CODES_BY_BAUD_RATE
-from pengu.servo.xm430.control_table import BAUD_RATE, ID, PRESENT_POSITION, RETURN_DELAY, TORQUE_ENABLE
+from pengu.servo.xm430.control_table import BAUD_RATE, BY_ADDR, ID, PRESENT_POSITION, RETURN_DELAY_TIME, TORQUE_ENABLE
 from pengu.servo.xm430.control_table import BAUD_RATES as BAUD_RATES_BY_CODE
+from pengu.servo.xm430.control_table import RETURN_DELAY_UNIT_S
 
 BROADCAST_ID = 0xFE
 #: Return Delay Time the robot's servos get (µs); register unit 2 µs, range 0..254.
 RETURN_DELAY_US = 20
-RETURN_DELAY_UNIT_US = 2
-RETURN_DELAY_MAX_US = 254 * RETURN_DELAY_UNIT_US
+RETURN_DELAY_UNIT_US = round(RETURN_DELAY_UNIT_S * 1e6)
+RETURN_DELAY_MAX_US = BY_ADDR[RETURN_DELAY_TIME].hi * RETURN_DELAY_UNIT_US
 
 #: Baud Rate register value -> bits per second (XM430 e-Manual, addr 8), and back: the control table's
 BAUD_CODES = BAUD_RATES_BY_CODE
@@ -127,14 +128,15 @@ class Bus:
 
     # ------------------------------------------------------------ tools
     def present_position(self, dxl_id: int) -> int:
-        return self.read(dxl_id, PRESENT_POSITION, 4, "read Present Position")
+        return self.read(dxl_id, PRESENT_POSITION, BY_ADDR[PRESENT_POSITION].size, "read Present Position")
 
     def torque(self, dxl_id: int, on: bool) -> None:
         self.write(dxl_id, TORQUE_ENABLE, 1, int(on), "write Torque Enable")
 
     def set_id(self, old: int, new: int) -> None:
-        if not 0 <= new <= 252:
-            raise InvalidValue(f"new id {new} outside 0..252")
+        lo, hi = BY_ADDR[ID].lo, BY_ADDR[ID].hi
+        if not lo <= new <= hi:
+            raise InvalidValue(f"new id {new} outside {lo}..{hi}")
         if old == new:
             return
         if self.ping(new) is not None:
@@ -159,14 +161,14 @@ class Bus:
             self.set_baud(old)
 
     def return_delay_us(self, dxl_id: int) -> int:
-        return self.read(dxl_id, RETURN_DELAY, 1, "read Return Delay Time") * RETURN_DELAY_UNIT_US
+        return self.read(dxl_id, RETURN_DELAY_TIME, 1, "read Return Delay Time") * RETURN_DELAY_UNIT_US
 
     def set_return_delay(self, dxl_id: int, delay_us: int = RETURN_DELAY_US) -> None:
         """Return Delay Time (EEPROM, so torque goes off first), read back."""
         if not 0 <= delay_us <= RETURN_DELAY_MAX_US or delay_us % RETURN_DELAY_UNIT_US:
             raise InvalidValue(f"return delay {delay_us} µs: an even number of µs in 0..{RETURN_DELAY_MAX_US}")
         self.torque(dxl_id, False)
-        self.write(dxl_id, RETURN_DELAY, 1, delay_us // RETURN_DELAY_UNIT_US, "write Return Delay Time")
+        self.write(dxl_id, RETURN_DELAY_TIME, 1, delay_us // RETURN_DELAY_UNIT_US, "write Return Delay Time")
         got = self.return_delay_us(dxl_id)
         if got != delay_us:
             raise ServoError(f"servo {dxl_id} took Return Delay Time {delay_us} µs but reads back {got} µs")

@@ -34,7 +34,7 @@ from pengu.servo.xm430 import control_table as ct
 
 #: Dynamixel ids the firmware expects out of the box (Joint order; protocol/robot.toml).
 DEFAULT_IDS = DEFAULT_SERVO_IDS
-TICKS_PER_REV = ct.PULSES_PER_REV   # the XM430 control table's (pengu.servo.xm430.control_table)
+TICKS_PER_REV = ct.PULSES_PER_REV   # the XM430 description's (protocol/xm430.toml)
 CENTER_TICK = ct.CENTER_TICK
 FORMAT = 1
 

@@ -48,10 +48,11 @@ from pengu.constants import DEFAULT_SERVO_IDS, JOINTS
 from pengu.errors import LinkTimeout, ServoError
 
 from .bus import BAUD_BY_RATE, BAUD_CODES, Bus, RETURN_DELAY_US, RETURN_DELAY_UNIT_US
-# the Hardware Error Status bits: the control table's (tests/host/test_xm430_tables_agree.py ties them to xm430.h)
-from .xm430.control_table import HW_ELECTRICAL_SHOCK, HW_INPUT_VOLTAGE, HW_OVERHEATING, HW_OVERLOAD
+# the items, bits and units: the XM430 description (protocol/xm430.toml; the firmware's xm430_gen.h has the same)
+from .xm430 import control_table as ct
+from .xm430.control_table import HW_ELECTRICAL_SHOCK, HW_INPUT_VOLTAGE, HW_MOTOR_ENCODER, HW_OVERHEATING, HW_OVERLOAD
 
-MODEL_XM430_W350 = 1020
+MODEL_XM430_W350 = ct.MODEL_NUMBER_XM430_W350
 MIN_FIRMWARE = 38
 FIRMWARE_BAUD = 1_000_000
 def _max_vel_limit_rad_s() -> float:
@@ -64,7 +65,7 @@ def _max_vel_limit_rad_s() -> float:
 #: The largest vel_limit_rad_s the firmware accepts (protocol/schema.toml set_limits), as
 #: Profile Velocity units (0.229 rev/min), rounded as firmware/include/pengu/units.h does.
 MAX_VEL_LIMIT_RAD_S = _max_vel_limit_rad_s()
-VELOCITY_UNIT_RPM = 0.229
+VELOCITY_UNIT_RPM = ct.VELOCITY_UNIT_RPM
 
 
 def profile_velocity(rad_s: float) -> int:
@@ -73,13 +74,15 @@ def profile_velocity(rad_s: float) -> int:
 
 
 NEEDED_VELOCITY_LIMIT = profile_velocity(MAX_VEL_LIMIT_RAD_S)  # 258
-VELOCITY_LIMIT_MAX = 1023
-#: Rated supply of the XM430-W350, 0.1 V: the firmware's xm430::kRatedMinV / kRatedMaxV (the one place
-#: its supply thresholds come from; tests/host/test_servo_check.py holds these to them).
-RATED_MIN_DV, RATED_MAX_DV = 100, 148
-VOLTAGE_LIMIT_LO_DV, VOLTAGE_LIMIT_HI_DV = 95, 160  # the registers' range (factory values)
+VELOCITY_LIMIT_MAX = ct.BY_ADDR[ct.VELOCITY_LIMIT].hi
+#: Rated supply of the XM430-W350, 0.1 V: the description's, as the firmware's xm430::kRatedMinV / kRatedMaxV
+#: (the one place its supply thresholds come from; tests/host/test_servo_check.py holds these to them).
+RATED_MIN_DV = round(ct.RATED_SUPPLY_MIN_V / ct.VOLTAGE_UNIT_V)
+RATED_MAX_DV = round(ct.RATED_SUPPLY_MAX_V / ct.VOLTAGE_UNIT_V)
+#: the registers' range (factory values)
+VOLTAGE_LIMIT_LO_DV, VOLTAGE_LIMIT_HI_DV = ct.BY_ADDR[ct.MIN_VOLTAGE_LIMIT].lo, ct.BY_ADDR[ct.MAX_VOLTAGE_LIMIT].hi
 SHUTDOWN_NEEDED = HW_OVERHEATING | HW_ELECTRICAL_SHOCK | HW_OVERLOAD  # 52, the factory value
-HW_ENCODER = 0x08
+HW_ENCODER = HW_MOTOR_ENCODER
 #: The Shutdown bits a fix keeps: the needed ones and Encoder (never Input Voltage, nor the undefined 1, 6, 7).
 SHUTDOWN_ALLOWED = SHUTDOWN_NEEDED | HW_ENCODER
 FIRMWARE_OVERTEMP_C = 70  # the firmware's kOverTempC (held to it by a test)
@@ -99,33 +102,41 @@ class Item:
     advice: str = ""  # what to do when there is no automatic fix
 
 
+def _at(name: str) -> tuple[str, int, int]:
+    """An item's name, address and size, from the XM430 description."""
+    it = ct.BY_NAME[name]
+    return it.name, it.addr, it.size
+
+
 def _rd_fix(_v):
     return RETURN_DELAY_US // RETURN_DELAY_UNIT_US
 
 
 ITEMS: tuple[Item, ...] = (
-    Item("model", "Model Number", 0, 2, lambda v: v == MODEL_XM430_W350, "1020 (XM430-W350)",
+    Item("model", *_at("Model Number"), lambda v: v == MODEL_XM430_W350, f"{MODEL_XM430_W350} ({ct.MODEL_NAME})",
          advice="another model: the firmware never drives it; fit an XM430-W350"),
-    Item("firmware", "Firmware Version", 6, 1, lambda v: v >= MIN_FIRMWARE, f">= {MIN_FIRMWARE}",
+    Item("firmware", *_at("Firmware Version"), lambda v: v >= MIN_FIRMWARE, f">= {MIN_FIRMWARE}",
          advice="update the servo's firmware (DYNAMIXEL Wizard 2.0, Firmware Recovery)"),
-    Item("return_delay", "Return Delay Time", 9, 1, lambda v: v == RETURN_DELAY_US // RETURN_DELAY_UNIT_US,
+    Item("return_delay", *_at("Return Delay Time"), lambda v: v == RETURN_DELAY_US // RETURN_DELAY_UNIT_US,
          f"{RETURN_DELAY_US // RETURN_DELAY_UNIT_US} ({RETURN_DELAY_US} us)", _rd_fix),
-    Item("drive_mode", "Drive Mode", 10, 1, lambda v: v == 0, "0 (normal, velocity-based profile)",
+    Item("drive_mode", *_at("Drive Mode"), lambda v: v == 0, "0 (normal, velocity-based profile)",
          lambda v: 0),
-    Item("operating_mode", "Operating Mode", 11, 1, lambda v: v == 3, "3 (position)", lambda v: 3),
-    Item("temperature_limit", "Temperature Limit", 31, 1,
+    Item("operating_mode", *_at("Operating Mode"), lambda v: v == ct.OP_POSITION,
+         f"{ct.OP_POSITION} (position)", lambda v: ct.OP_POSITION),
+    Item("temperature_limit", *_at("Temperature Limit"),
          lambda v: TEMPERATURE_LIMIT_RANGE[0] <= v <= TEMPERATURE_LIMIT_RANGE[1],
          f"{TEMPERATURE_LIMIT_RANGE[0]}..{TEMPERATURE_LIMIT_RANGE[1]} degC", lambda v: 80),
-    Item("max_voltage_limit", "Max Voltage Limit", 32, 2, lambda v: v >= RATED_MAX_DV,
+    Item("max_voltage_limit", *_at("Max Voltage Limit"), lambda v: v >= RATED_MAX_DV,
          f">= {RATED_MAX_DV} (0.1 V)", lambda v: VOLTAGE_LIMIT_HI_DV),
-    Item("min_voltage_limit", "Min Voltage Limit", 34, 2, lambda v: v <= RATED_MIN_DV,
+    Item("min_voltage_limit", *_at("Min Voltage Limit"), lambda v: v <= RATED_MIN_DV,
          f"<= {RATED_MIN_DV} (0.1 V)", lambda v: VOLTAGE_LIMIT_LO_DV),
-    Item("velocity_limit", "Velocity Limit", 44, 4, lambda v: NEEDED_VELOCITY_LIMIT <= v <= VELOCITY_LIMIT_MAX,
+    Item("velocity_limit", *_at("Velocity Limit"), lambda v: NEEDED_VELOCITY_LIMIT <= v <= VELOCITY_LIMIT_MAX,
          f">= {NEEDED_VELOCITY_LIMIT} (Profile Velocity at {MAX_VEL_LIMIT_RAD_S} rad/s)",
          lambda v: NEEDED_VELOCITY_LIMIT),
-    Item("max_position_limit", "Max Position Limit", 48, 4, lambda v: v == 4095, "4095", lambda v: 4095),
-    Item("min_position_limit", "Min Position Limit", 52, 4, lambda v: v == 0, "0", lambda v: 0),
-    Item("shutdown", "Shutdown", 63, 1,
+    Item("max_position_limit", *_at("Max Position Limit"), lambda v: v == ct.MAX_TICK, str(ct.MAX_TICK),
+         lambda v: ct.MAX_TICK),
+    Item("min_position_limit", *_at("Min Position Limit"), lambda v: v == 0, "0", lambda v: 0),
+    Item("shutdown", *_at("Shutdown"),
          lambda v: (v & SHUTDOWN_NEEDED) == SHUTDOWN_NEEDED and not v & HW_INPUT_VOLTAGE,
          "0x34 set, 0x01 clear (52)", lambda v: (v | SHUTDOWN_NEEDED) & SHUTDOWN_ALLOWED),
 )

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 from pengu.constants import JOINTS
 from pengu.errors import InvalidValue, LinkTimeout, Nacked, ServoError
+from pengu.servo.xm430 import control_table as ct
 
 
 @dataclass(frozen=True)
@@ -45,23 +46,31 @@ class Writable:
         return str(self.lo) if self.lo == self.hi else f"{self.lo}..{self.hi}"
 
 
+def _writable(name: str, lo: int, hi: int, **bits: int) -> tuple[int, Writable]:
+    """addr, item: the address and size are the XM430 description's."""
+    it = ct.BY_NAME[name]
+    return it.addr, Writable(name, it.size, lo, hi, **bits)
+
+
 #: addr -> item: the firmware's xm430::kWritable, as the host knows it.
-WRITABLE: dict[int, Writable] = {
-    9: Writable("Return Delay Time", 1, 10, 10),
-    10: Writable("Drive Mode", 1, 0, 0),
-    11: Writable("Operating Mode", 1, 3, 3),
-    31: Writable("Temperature Limit", 1, 72, 80),
-    32: Writable("Max Voltage Limit", 2, 148, 160),
-    34: Writable("Min Voltage Limit", 2, 95, 100),
-    44: Writable("Velocity Limit", 4, 258, 1023),
-    48: Writable("Max Position Limit", 4, 4095, 4095),
-    52: Writable("Min Position Limit", 4, 0, 0),
-    63: Writable("Shutdown", 1, 0, 0xFF, required=0x34, allowed=0x3C),
-}
+WRITABLE: dict[int, Writable] = dict((
+    _writable("Return Delay Time", 10, 10),
+    _writable("Drive Mode", 0, 0),
+    _writable("Operating Mode", 3, 3),
+    _writable("Temperature Limit", 72, 80),
+    _writable("Max Voltage Limit", 148, 160),
+    _writable("Min Voltage Limit", 95, 100),
+    _writable("Velocity Limit", 258, 1023),
+    _writable("Max Position Limit", 4095, 4095),
+    _writable("Min Position Limit", 0, 0),
+    _writable("Shutdown", 0, 0xFF, required=0x34, allowed=0x3C),
+))
 
 #: States in which the firmware takes register access (torque off).
 TORQUE_OFF_STATES = ("IDLE", "FAULT")
-TABLE_SIZE = 147
+#: What servo_read / servo_write may address: below this (the firmware's xm430::kServoAccessEnd,
+#: the items up to Present Temperature, the last it reads).
+SERVO_ACCESS_END = ct.PRESENT_TEMPERATURE + ct.BY_ADDR[ct.PRESENT_TEMPERATURE].size
 
 
 class RobotBus:
@@ -140,8 +149,8 @@ class RobotBus:
         return int(reg.value)
 
     def read(self, dxl_id: int, addr: int, size: int, what: str) -> int:
-        if size not in (1, 2, 4) or not 0 <= addr <= TABLE_SIZE - size:
-            raise InvalidValue(f"{what}: {size} bytes at address {addr} (size 1, 2 or 4 inside 0..{TABLE_SIZE - 1})")
+        if size not in (1, 2, 4) or not 0 <= addr <= SERVO_ACCESS_END - size:
+            raise InvalidValue(f"{what}: {size} bytes at address {addr} (size 1, 2 or 4 inside 0..{SERVO_ACCESS_END - 1})")
         g = self.g
         reg = self._access(g.ServoRead(joint=g.Joint(self.joint_of(dxl_id)), addr=addr, size=size), dxl_id, what)
         value = int(reg.value)

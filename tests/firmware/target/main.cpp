@@ -1,6 +1,7 @@
 // Minimal target main for the size/heap check: the board's main loop
 // (pengu::MainLoop, Robot, servo supervision) over fake HAL parts.
 #include "pengu/main_loop.h"
+#include "pengu/xm430.h"
 
 namespace {
 struct FakeClock : pengu::hal::Clock {
@@ -23,7 +24,7 @@ struct FakeLink : pengu::hal::Transport {
 struct FakeBus : pengu::hal::ServoBus {
     volatile uint8_t sink = 0;
     pengu::hal::Status ping(uint8_t, uint16_t* model, uint32_t) override {
-        *model = 1020;
+        *model = pengu::xm430::kModelNumber;
         return pengu::hal::Status::kOk;
     }
     pengu::hal::Status read(uint8_t, uint16_t, uint8_t len, uint8_t* data, uint8_t* err, uint32_t) override {

@@ -17,6 +17,8 @@
 #include "pengu/link/frame.h"
 #include "pengu/main_loop.h"
 #include "pengu/robot.h"
+#include "pengu/units.h"
+#include "pengu/xm430.h"
 
 extern "C" void semihost_puts(const char* s);
 extern "C" void _init(void) {}  // newlib's init hook; the start-up runs .init_array itself
@@ -92,50 +94,56 @@ struct Link : pengu::hal::Transport {
 };
 
 // Five XM430s as bare control tables (the XM430 defaults the core may read)
-// that answer at once and whose horns follow Goal Position (116) exactly.
+// that answer at once and whose horns follow Goal Position exactly.
+namespace x = pengu::xm430;
 struct Bus : pengu::hal::ServoBus {
     static constexpr int kN = 5;
-    static constexpr uint16_t kSize = 147;
+    static constexpr uint16_t kSize = x::kServoAccessEnd;
     uint8_t table[kN][kSize] = {};
     Bus() {
         for (int i = 0; i < kN; ++i) {
             uint8_t* t = table[i];
-            put(t, 0, 2, 1020);   // Model Number: XM430-W350
-            t[6] = 48;            // Firmware Version
-            t[7] = static_cast<uint8_t>(i + 1);  // ID
-            t[8] = 3;             // Baud Rate: 1 Mbps
-            t[9] = 250;           // Return Delay Time (factory)
-            t[11] = 3;            // Operating Mode: position
-            put(t, 32, 2, 160);   // Max Voltage Limit
-            put(t, 34, 2, 95);    // Min Voltage Limit
-            put(t, 44, 4, 200);   // Velocity Limit
-            put(t, 48, 4, 4095);  // Max Position Limit
-            t[63] = 52;           // Shutdown
-            t[68] = 2;            // Status Return Level
-            put(t, 116, 4, 2048);  // Goal Position
-            put(t, 126, 2, 40);   // Present Current
-            put(t, 132, 4, 2048);  // Present Position
-            put(t, 144, 2, 120);  // Present Input Voltage: 12.0 V
-            t[146] = 35;          // Present Temperature
+            put(t, x::kAddrModelNumber, x::kSizeModelNumber, x::kModelNumber);
+            t[x::kAddrFirmwareVersion] = 48;
+            t[x::kAddrId] = static_cast<uint8_t>(i + 1);
+            t[x::kAddrBaudRate] = 3;  // 1 Mbps
+            t[x::kAddrReturnDelayTime] = 250;  // factory
+            t[x::kAddrOperatingMode] = x::kOpModePosition;
+            put(t, x::kAddrMaxVoltageLimit, x::kSizeMaxVoltageLimit, 160);
+            put(t, x::kAddrMinVoltageLimit, x::kSizeMinVoltageLimit, 95);
+            put(t, x::kAddrVelocityLimit, x::kSizeVelocityLimit, 200);
+            put(t, x::kAddrMaxPositionLimit, x::kSizeMaxPositionLimit, pengu::units::kMaxTick);
+            t[x::kAddrShutdown] = 52;
+            t[x::kAddrStatusReturnLevel] = 2;
+            put(t, x::kAddrGoalPosition, x::kSizeGoalPosition, pengu::units::kCenterTick);
+            put(t, x::kAddrPresentCurrent, x::kSizePresentCurrent, 40);
+            put(t, x::kAddrPresentPosition, x::kSizePresentPosition, pengu::units::kCenterTick);
+            put(t, x::kAddrPresentInputVoltage, x::kSizePresentInputVoltage, 120);  // 12.0 V
+            t[x::kAddrPresentTemperature] = 35;
         }
+    }
+    // A write that covers Goal Position moves the horn there at once.
+    static void follow(uint8_t* t, uint16_t addr, uint8_t len) {
+        if (addr <= x::kAddrGoalPosition && addr + len > x::kAddrGoalPosition)
+            memcpy(t + x::kAddrPresentPosition, t + x::kAddrGoalPosition, x::kSizeGoalPosition);
     }
     static void put(uint8_t* t, uint16_t addr, int n, uint32_t v) {
         for (int k = 0; k < n; ++k) t[addr + k] = static_cast<uint8_t>(v >> (8 * k));
     }
     uint8_t* find(uint8_t id) {
         for (int i = 0; i < kN; ++i)
-            if (table[i][7] == id) return table[i];
+            if (table[i][x::kAddrId] == id) return table[i];
         return nullptr;
     }
     int32_t torso_tick() const {
-        const uint8_t* p = table[0] + 132;
+        const uint8_t* p = table[0] + x::kAddrPresentPosition;
         return static_cast<int32_t>(p[0] | (p[1] << 8) | (p[2] << 16) | (static_cast<uint32_t>(p[3]) << 24));
     }
     using Status = pengu::hal::Status;
     Status ping(uint8_t id, uint16_t* model, uint32_t) override {
         uint8_t* t = find(id);
         if (!t) return Status::kTimeout;
-        if (model) *model = static_cast<uint16_t>(t[0] | (t[1] << 8));
+        if (model) *model = static_cast<uint16_t>(t[x::kAddrModelNumber] | (t[x::kAddrModelNumber + 1] << 8));
         return Status::kOk;
     }
     Status read(uint8_t id, uint16_t addr, uint8_t len, uint8_t* data, uint8_t* err, uint32_t) override {
@@ -151,7 +159,7 @@ struct Bus : pengu::hal::ServoBus {
         if (!t) return Status::kTimeout;
         if (addr + len > kSize) return Status::kRefused;
         memcpy(t + addr, data, len);
-        if (addr <= 116 && addr + len > 116) memcpy(t + 132, t + 116, 4);
+        follow(t, addr, len);
         return Status::kOk;
     }
     Status sync_read(const uint8_t* ids, uint8_t n, uint16_t addr, uint8_t len, uint8_t* data, uint8_t* errs,
@@ -171,7 +179,7 @@ struct Bus : pengu::hal::ServoBus {
             uint8_t* t = find(ids[i]);
             if (!t || addr + len > kSize) continue;
             memcpy(t + addr, data + i * len, len);
-            if (addr <= 116 && addr + len > 116) memcpy(t + 132, t + 116, 4);  // the horn follows
+            follow(t, addr, len);
         }
         return Status::kOk;
     }
@@ -184,7 +192,7 @@ struct Imu : pengu::hal::Imu {
     const Bus& bus;
     explicit Imu(const Bus& b) : bus(b) {}
     bool read(pengu::ImuSample& s) override {
-        const float roll = static_cast<float>(bus.torso_tick() - 2048) * (6.2831853f / 4096.0f);
+        const float roll = pengu::units::ticks_to_rad(bus.torso_tick());
         s = pengu::ImuSample{{1.0f, 0.5f * roll, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}, true};
         return true;
     }

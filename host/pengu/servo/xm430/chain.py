@@ -38,7 +38,7 @@ from .servo import XM430
 class XM430Chain:
     def __init__(self, ids=DEFAULT_SERVO_IDS, input_voltage_v: float = 12.0, *, baud: int = 1_000_000,
                  return_delay: int = 250, positions=None, boot_s: float = 0.0,
-                 temperature_c: float = 30.0, firmware_version: int = ct.FIRMWARE_VERSION,
+                 temperature_c: float = 30.0, firmware_version: int = ct.DEFAULT_FIRMWARE_VERSION,
                  alert_unselected_errors: bool = False):
         """Servos ``ids`` configured at ``baud`` (the firmware's 1 Mbps by default;
         the factory default is 57600), with the Return Delay Time register at

@@ -16,6 +16,8 @@ from __future__ import annotations
 import struct
 from dataclasses import dataclass
 
+from .generated import STATUS_ALERT
+
 HEADER = b"\xff\xff\xfd\x00"
 BROADCAST_ID = 0xFE
 
@@ -25,8 +27,8 @@ STATUS = 0x55
 SYNC_READ, SYNC_WRITE, BULK_READ, BULK_WRITE = 0x82, 0x83, 0x92, 0x93
 FAST_SYNC_READ, FAST_BULK_READ = 0x8A, 0x9A
 
-# Status packet error field: bit 7 Alert, bits 0-6 an error number.
-ALERT = 0x80
+# Status packet error field: bit 7 Alert (protocol/xm430.toml, [status_error]), bits 0-6 an error number.
+ALERT = STATUS_ALERT
 ERR_RESULT_FAIL, ERR_INSTRUCTION, ERR_CRC = 0x01, 0x02, 0x03
 ERR_DATA_RANGE, ERR_DATA_LENGTH, ERR_DATA_LIMIT, ERR_ACCESS = 0x04, 0x05, 0x06, 0x07
 

@@ -23,7 +23,7 @@ CURRENT_PER_PULSE = 12.0
 #: No-load speed per supply volt: the XM430-W350's specification gives 43 rev/min at 11.1 V,
 #: 46 at 12.0 V and 57 at 14.8 V, i.e. 3.85 rev/min per volt within 1 %.
 NO_LOAD_RPM_PER_V = 46.0 / 12.0
-#: Unit conversions (e-Manual units: 0.229 rev/min, 214.577 rev/min², 4096 pulses/rev).
+#: Unit conversions (the description's units: 0.229 rev/min, 214.577 rev/min², 4096 pulses/rev).
 PULSES_PER_S_PER_VEL_UNIT = ct.VELOCITY_UNIT_RPM / 60.0 * ct.PULSES_PER_REV
 PULSES_PER_S2_PER_ACC_UNIT = ct.ACCELERATION_UNIT_RPM2 / 3600.0 * ct.PULSES_PER_REV
 
@@ -42,7 +42,7 @@ class XM430:
 
     def __init__(self, dxl_id: int = 1, baud: int = 57600, *, return_delay: int = 250,
                  position: int = ct.CENTER_TICK, temperature_c: float = 30.0, input_voltage_v: float = 12.0,
-                 boot_s: float = 0.0, firmware_version: int = ct.FIRMWARE_VERSION,
+                 boot_s: float = 0.0, firmware_version: int = ct.DEFAULT_FIRMWARE_VERSION,
                  alert_unselected_errors: bool = False):
         """``firmware_version``: what Firmware Version(6) reports, and the rules that follow from it
         (Profile Velocity against Velocity Limit; Startup Configuration / Backup Ready from v45).
@@ -50,11 +50,11 @@ class XM430:
         self.table = bytearray(ct.TABLE_SIZE)
         for item in ct.ITEMS:
             self.table[item.addr:item.end] = _pack(item, item.initial)
-        self.set(ct.FIRMWARE_VERSION_ADDR, firmware_version)
+        self.set(ct.FIRMWARE_VERSION, firmware_version)
         self.alert_unselected_errors = alert_unselected_errors
         self.set(ct.ID, dxl_id)
         self.set(ct.BAUD_RATE, ct.BAUD_CODES[baud])
-        self.set(ct.RETURN_DELAY, return_delay)
+        self.set(ct.RETURN_DELAY_TIME, return_delay)
         self.boot_s = boot_s  # ASSUMED boot time (not in the e-Manual): silent until it passes
         self.powered = True
         self.input_voltage_v = input_voltage_v
@@ -86,7 +86,7 @@ class XM430:
     @property
     def return_delay_s(self) -> float:
         """Return Delay Time(9): unit 2 µs, the wait before a status packet."""
-        return self.get(ct.RETURN_DELAY) * ct.RETURN_DELAY_UNIT_S
+        return self.get(ct.RETURN_DELAY_TIME) * ct.RETURN_DELAY_UNIT_S
 
     @property
     def answering(self) -> bool:
@@ -102,7 +102,7 @@ class XM430:
 
     @property
     def firmware_version(self) -> int:
-        return self.get(ct.FIRMWARE_VERSION_ADDR)
+        return self.get(ct.FIRMWARE_VERSION)
 
     @property
     def profile_velocity_capped(self) -> bool:
@@ -122,7 +122,7 @@ class XM430:
 
     @property
     def watchdog_tripped(self) -> bool:
-        return self.table[ct.BUS_WATCHDOG] == 0xFF  # -1: Bus Watchdog Error
+        return self.table[ct.BUS_WATCHDOG] == ct.BUS_WATCHDOG_TRIPPED  # -1: Bus Watchdog Error
 
     @property
     def position(self) -> float:
@@ -245,7 +245,7 @@ class XM430:
             if it.lo is not None and not it.lo <= value <= it.hi:
                 return ERR_DATA_RANGE
             if it.addr == ct.GOAL_POSITION and self.get(ct.OPERATING_MODE) == ct.OP_POSITION:
-                if not self.get(ct.MIN_POSITION) <= value <= self.get(ct.MAX_POSITION):
+                if not self.get(ct.MIN_POSITION_LIMIT) <= value <= self.get(ct.MAX_POSITION_LIMIT):
                     return ERR_DATA_LIMIT  # outside Min/Max Position Limit(52, 48)
             if it.addr == ct.GOAL_VELOCITY and abs(value) > self.get(ct.VELOCITY_LIMIT):
                 return ERR_DATA_LIMIT
@@ -281,7 +281,7 @@ class XM430:
         if error:
             return error
         self._registered = (addr, bytes(data))
-        self.set(ct.REGISTERED, 1)
+        self.set(ct.REGISTERED_INSTRUCTION, 1)
         return 0
 
     def action(self) -> int:
@@ -289,7 +289,7 @@ class XM430:
             return ERR_INSTRUCTION  # "Action has been used without Reg Write"
         addr, data = self._registered
         self._registered = None
-        self.set(ct.REGISTERED, 0)
+        self.set(ct.REGISTERED_INSTRUCTION, 0)
         return self.write(addr, data)
 
     def clear_multi_turn(self, params: bytes) -> int:
@@ -311,7 +311,7 @@ class XM430:
     def _trip_watchdog(self) -> None:
         """Bus Watchdog trip: the servo stops, Profile Acceleration(108) and
         Profile Velocity(112) are applied as 0, Bus Watchdog(98) reads -1."""
-        self.table[ct.BUS_WATCHDOG] = 0xFF
+        self.table[ct.BUS_WATCHDOG] = ct.BUS_WATCHDOG_TRIPPED
         self.set(ct.PROFILE_ACCELERATION, 0)
         self.set(ct.PROFILE_VELOCITY, 0)
         self.set(ct.GOAL_VELOCITY, 0)
@@ -321,15 +321,15 @@ class XM430:
     def update_sensors(self) -> None:
         """Present Input Voltage / Temperature from the supply and the case,
         and the hardware errors they set (called by advance and the faults)."""
-        self.set(ct.PRESENT_VOLTAGE, max(0, int(round(self.input_voltage_v * 10))))
+        self.set(ct.PRESENT_INPUT_VOLTAGE, max(0, int(round(self.input_voltage_v * 10))))
         self.set(ct.PRESENT_TEMPERATURE, max(0, min(255, int(round(self.temperature_c)))))
         shutdown_mask = self.get(ct.SHUTDOWN)
         # The conditions present now: injected faults, Input Voltage Error (0x01: Present Input
         # Voltage outside Min/Max Voltage Limit(34, 32)) and Overheating Error (0x04: Present
         # Temperature above Temperature Limit(31)).
         now = self._injected_errors
-        v = self.get(ct.PRESENT_VOLTAGE)
-        if not self.get(ct.MIN_VOLTAGE) <= v <= self.get(ct.MAX_VOLTAGE):
+        v = self.get(ct.PRESENT_INPUT_VOLTAGE)
+        if not self.get(ct.MIN_VOLTAGE_LIMIT) <= v <= self.get(ct.MAX_VOLTAGE_LIMIT):
             now |= ct.HW_INPUT_VOLTAGE
         if self.get(ct.PRESENT_TEMPERATURE) > self.get(ct.TEMPERATURE_LIMIT):
             now |= ct.HW_OVERHEATING
