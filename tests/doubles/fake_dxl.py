@@ -14,6 +14,7 @@ applies ID / Baud Rate writes after sending its status packet.
 from __future__ import annotations
 
 from pengu.servo.xm430.chain import XM430Chain
+from pengu.servo.xm430.generated import CENTER_TICK
 from pengu.servo.xm430.packets import build as packet  # noqa: F401 (the tests' name for it)
 from pengu.servo.xm430.packets import crc16, stuff, unstuff  # noqa: F401
 from pengu.servo.xm430.port import PtyBridge
@@ -22,7 +23,7 @@ from pengu.servo.xm430.servo import XM430
 FACTORY_BAUD = 57600
 
 
-def FakeServo(dxl_id: int, baud: int = FACTORY_BAUD, position: int = 2048) -> XM430:  # noqa: N802 (a double's name)
+def FakeServo(dxl_id: int, baud: int = FACTORY_BAUD, position: int = CENTER_TICK) -> XM430:  # noqa: N802 (a double's name)
     """One emulated XM430-W350 at id ``dxl_id`` and ``baud``, at Present Position ``position`` (ticks)."""
     return XM430(dxl_id, baud, position=position)
 

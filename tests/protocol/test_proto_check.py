@@ -146,21 +146,21 @@ def test_check_fails_after_schema_change_without_regeneration(tree):
 
 
 def test_check_fails_after_xm430_change_without_regeneration(tree):
-    """A planted change of the XM430 description (Goal Position moved) makes exactly its two
-    generated files stale; gen writes the new address into both."""
+    """A planted change of the XM430 description (the velocity unit) makes exactly its two
+    generated files stale; gen writes the new value into both."""
     desc = tree / "protocol" / "xm430.toml"
     text = desc.read_text(encoding="utf-8")
-    old = '{ addr = 116, size = 4, key = "goal_position"'
+    old = "velocity_unit_rpm = 0.229\n"
     assert text.count(old) == 1
-    desc.write_text(text.replace(old, '{ addr = 117, size = 4, key = "goal_position"'), encoding="utf-8")
+    desc.write_text(text.replace(old, "velocity_unit_rpm = 0.23\n"), encoding="utf-8")
     r = run("check", "--root", str(tree))
     assert r.exit_code != 0
     stale = {line.split("stale: ", 1)[1] for line in r.output.splitlines() if line.startswith("stale: ")}
     assert stale == set(XM430_GENERATED)
     assert run("gen", "--root", str(tree)).exit_code == 0
     assert run("check", "--root", str(tree)).exit_code == 0
-    assert "constexpr uint16_t kAddrGoalPosition = 117;" in (tree / xcg.CPP_HEADER).read_text(encoding="utf-8")
-    assert "\nGOAL_POSITION = 117\n" in (tree / xcg.PY_MODULE).read_text(encoding="utf-8")
+    assert "constexpr float kRpmPerVelocityUnit = 0.23f;" in (tree / xcg.CPP_HEADER).read_text(encoding="utf-8")
+    assert "\nVELOCITY_UNIT_RPM = 0.23\n" in (tree / xcg.PY_MODULE).read_text(encoding="utf-8")
 
 
 def test_broken_xm430_description_is_a_clear_error(tree):

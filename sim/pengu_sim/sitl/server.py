@@ -33,6 +33,7 @@ import numpy as np
 from pengu.constants import N_JOINTS
 from pengu.errors import InvalidValue
 from pengu.link.transport import PtyMaster, open_pty
+from pengu.servo.xm430.generated import VELOCITY_UNIT_RPM
 
 #: What SITL reports at boot in info: every servo found, IMU ok and calibrated.
 BOOT_SERVOS_FOUND = (1 << N_JOINTS) - 1
@@ -52,8 +53,8 @@ class Stats:
     started_wall: float = field(default_factory=time.monotonic)
 
 
-#: Present Velocity's unit (0.229 rev/min), in rad/s: SITL reports velocities as the XM430 does.
-VELOCITY_UNIT_RAD_S = 0.229 * 2 * np.pi / 60
+#: Present Velocity's unit (0.229 rev/min, protocol/xm430.toml), in rad/s: SITL reports velocities as the XM430 does.
+VELOCITY_UNIT_RAD_S = VELOCITY_UNIT_RPM * 2 * np.pi / 60
 
 
 class ShimRobot:

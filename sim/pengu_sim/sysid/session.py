@@ -25,6 +25,7 @@ import time
 import numpy as np
 
 from pengu.constants import N_JOINTS
+from pengu.servo.xm430.generated import CURRENT_UNIT_A
 from pengu_sim.sysid.servo import ServoParams, build_servo_model, delayed_controls, servo_qpos_adr
 
 #: Host receive latency written into synthetic logs [s]: USB full-speed CDC
@@ -34,8 +35,8 @@ SYNTH_USB_LATENCY_S = 0.001
 #: crank-slider joints close their loops (solref 0.002 s) and the servos take
 #: up their gravity load (time constant armature/damping ~ 15 ms) well within it.
 SETTLE_S = 0.3
-#: XM430 Present Current resolution [A] (ROBOTIS e-manual, control table 126: 1 unit = 2.69 mA).
-CURRENT_LSB_A = 0.00269
+#: XM430 Present Current resolution [A] (protocol/xm430.toml: Present Current(126), 1 unit = 2.69 mA).
+CURRENT_LSB_A = CURRENT_UNIT_A
 
 
 class ServoPlant:
