@@ -173,3 +173,90 @@ def test_a_broken_description_is_one_clear_error(old, new, message):
 
 def test_the_real_file_loads_and_round_trips():
     assert parse_xm430(TEXT) == load_xm430()
+
+
+# ---------------------------------------------------------------- no hand copies
+
+#: Files that hold the description's values by design: the two generated from it.
+GENERATED_FILES = {GEN_HEADER, ROOT / "host" / "pengu" / "servo" / "xm430" / "generated.py"}
+#: An XM430 data-sheet value written as a literal in code (comments and prose strings are not code).
+LITERAL_COPIES = {
+    "the velocity unit 0.229 rev/min (VELOCITY_UNIT_RPM, units::kRpmPerVelocityUnit)": re.compile(r"(?<![\w.])0\.229(?!\d)"),
+    "the current unit 2.69 mA (CURRENT_UNIT_A, units::kAmpPerCurrentUnit)": re.compile(r"(?<![\w.])(0\.00269|2\.69e-3)(?!\d)"),
+    "the acceleration unit 214.577 rev/min^2 (ACCELERATION_UNIT_RPM2)": re.compile(r"(?<![\w.])214\.577(?!\d)"),
+    "the model number 1020 (MODEL_NUMBER_XM430_W350, xm430::kModelNumber)": re.compile(r"(?<![\w.])1020(?!\d)"),
+}
+#: An address, tick unit or bit given a literal value in code.
+PY_COPY = re.compile(r"^\s*(\w*(ADDR|PULSES_PER_REV|TICKS_PER_REV|CENTER_TICK|HW_[A-Z_]+)\w*)\s*(:[^=]*)?=\s*\d", re.M)
+CPP_COPY = re.compile(r"\b(kAddr(?!Min\b|Max\b)\w+\s*=\s*\d|kTicksPerRev\s*=\s*\d|kCenterTick\s*=\s*\d|kHw\w+\s*=\s*(1u\s*<<\s*)?\d)")
+CPP_TICKS = re.compile(r"(?<![\w.])(4096|2048)(\.0f?)?(?!\d)")
+
+
+def python_code(source: str) -> str:
+    """Python source without comments and without strings that hold prose (any whitespace)."""
+    import io
+    import tokenize
+
+    lines: dict[int, list[str]] = {}
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        if tok.type == tokenize.COMMENT or (tok.type == tokenize.STRING and any(c.isspace() for c in tok.string)):
+            continue
+        if tok.type in (tokenize.NL, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT, tokenize.ENDMARKER):
+            continue
+        lines.setdefault(tok.start[0], []).append(tok.string)
+    return "\n".join(" ".join(v) for _, v in sorted(lines.items()))
+
+
+def cpp_code(source: str) -> str:
+    """C++ source without // and /* */ comments and string literals."""
+    source = re.sub(r"/\*.*?\*/", " ", source, flags=re.S)
+    source = re.sub(r'"(\\.|[^"\\])*"', '""', source)
+    return re.sub(r"//[^\n]*", "", source)
+
+
+def xm430_copies(path: Path, text: str) -> list[str]:
+    """The hand copies of an XM430 data-sheet value in one source file."""
+    if path.suffix == ".py":
+        code = python_code(text)
+        found = [m.group(1) for m in PY_COPY.finditer(text)]
+    else:
+        code = cpp_code(text)
+        found = [m.group(1) for m in CPP_COPY.finditer(code)] + [f"tick literal {m.group(0)}" for m in CPP_TICKS.finditer(code)]
+    return found + [name for name, p in LITERAL_COPIES.items() if p.search(code)]
+
+
+def _sources():
+    for top in ("host/pengu", "sim/pengu_sim", "firmware", "tests/doubles", "docs/examples"):
+        for p in sorted((ROOT / top).rglob("*")):
+            if p.suffix in (".py", ".h", ".cpp") and p not in GENERATED_FILES and "__pycache__" not in p.parts:
+                yield p
+
+
+def test_no_hand_copy_of_an_xm430_value():
+    bad = {str(p.relative_to(ROOT)): c for p in _sources() if (c := xm430_copies(p, p.read_text(encoding="utf-8")))}
+    assert not bad, f"hand copies of XM430 values (import pengu.servo.xm430 / include pengu/xm430.h instead): {bad}"
+
+
+@pytest.mark.parametrize("name, text", [
+    ("bus.py", "GOAL_ADDR = 116\n"),
+    ("sensors.py", "TICKS_PER_REV = 4096  # XM430\n"),
+    ("servo.py", "HW_OVERLOAD = 0x20\n"),
+    ("session.py", "lsb = 0.00269\n"),
+    ("server.py", "unit = 0.229 * 2 * math.pi / 60\n"),
+    ("bus.py", "MODELS = {1020: 'XM430-W350'}\n"),
+    ("units.h", "constexpr int32_t kTicksPerRev = 4096;\n"),
+    ("xm430.h", "constexpr uint16_t kAddrGoalPosition = 116;\n"),
+    ("xm430.h", "constexpr uint8_t kHwOverload = 1u << 5;\n"),
+    ("harness.cpp", "const float r = (t - 2048) * (6.2831853f / 4096.0f);\n"),
+])
+def test_the_scan_sees_a_planted_copy(name, text):
+    assert xm430_copies(Path(name), text)
+
+
+@pytest.mark.parametrize("name, text", [
+    ("port.py", "data = self.pty.read(4096, 0.02)\n"),  # a buffer size, not ticks
+    ("servo.py", "# Unit conversions (0.229 rev/min, 4096 pulses/rev)\n"),
+    ("units.h", "// servo angle 0 rad at tick 2048\nconstexpr float k = kRpmPerVelocityUnit * 2.0f;\n"),
+])
+def test_the_scan_leaves_comments_and_other_numbers(name, text):
+    assert not xm430_copies(Path(name), text)

@@ -24,7 +24,7 @@ from pengu.errors import InvalidValue, LinkTimeout, PortError, ServoError
 from pengu.servo.xm430.control_table import BAUD_CODES as CODES_BY_BAUD_RATE
 from pengu.servo.xm430.control_table import BAUD_RATE, BY_ADDR, ID, PRESENT_POSITION, RETURN_DELAY_TIME, TORQUE_ENABLE
 from pengu.servo.xm430.control_table import BAUD_RATES as BAUD_RATES_BY_CODE
-from pengu.servo.xm430.control_table import RETURN_DELAY_UNIT_S
+from pengu.servo.xm430.control_table import MODEL_NAME, MODEL_NUMBER_XM430_W350, RETURN_DELAY_UNIT_S
 
 BROADCAST_ID = 0xFE
 #: Return Delay Time the robot's servos get (µs); register unit 2 µs, range 0..254.
@@ -38,7 +38,7 @@ BAUD_BY_RATE = CODES_BY_BAUD_RATE
 #: Rates `scan` tries by default: the factory default first, then the firmware's.
 SCAN_BAUDS = (57600, 1_000_000, 115200, 2_000_000, 3_000_000, 4_000_000, 9600)
 #: Model Number (addr 0) -> name, for the servos a Pengu builder meets.
-MODELS = {1020: "XM430-W350", 1030: "XM430-W210", 1060: "XL430-W250", 1080: "XC430-W150",
+MODELS = {MODEL_NUMBER_XM430_W350: MODEL_NAME, 1030: "XM430-W210", 1060: "XL430-W250", 1080: "XC430-W150",
           1070: "XC430-W240", 1120: "XM540-W270", 1110: "XM540-W150", 1200: "XL330-M288",
           1190: "XL330-M077"}
 
