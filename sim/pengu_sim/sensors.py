@@ -39,10 +39,10 @@ import numpy as np
 
 from pengu.constants import JOINTS
 from pengu.errors import SimError
-from pengu.servo.xm430.generated import PULSES_PER_REV
+from pengu.servo.xm430.control_table import PULSES_PER_REV
 from pengu_sim.seeded import hash_normal
 
-TICKS_PER_REV = PULSES_PER_REV             # XM430 position resolution (protocol/xm430.toml)
+TICKS_PER_REV = PULSES_PER_REV             # XM430 position resolution (its control table's)
 RAD_PER_TICK = 2.0 * math.pi / TICKS_PER_REV
 TORQUE_CONSTANT_NM_A = 4.1 / 2.3           # XM430-W350: 4.1 N·m stall / 2.3 A stall (12 V)
 BATTERY_V = 7.4                            # 2S LiPo, nominal

@@ -1,6 +1,9 @@
-"""The XM430-W350-T control table (ROBOTIS e-Manual, XM430-W350, "Control
-Table of EEPROM Area" / "Control Table of RAM Area"): address, size, access,
-initial value and the range a WRITE may set.
+"""The XM430-W350-T control table as the emulator holds it (ROBOTIS e-Manual,
+XM430-W350, "Control Table of EEPROM Area" / "Control Table of RAM Area"):
+address, size, access, initial value and the range a WRITE may set. The
+values are protocol/xm430.toml's (through the generated module
+:mod:`.generated`, re-exported here); this module adds only what the
+emulator assumes where the e-Manual is silent.
 
 EEPROM (addresses 0-63) keeps its values over a power cycle and can be written
 only while Torque Enable(64) is 0 ("Data in the EEPROM Area can only be written
