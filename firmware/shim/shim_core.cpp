@@ -102,12 +102,22 @@ GaitParams make_gait(uint8_t gait, float freq_hz, float hip_phase_rad, float leg
                       hip_offset_rad, torso_amp_rad, torso_phase_rad, ramp_s};
 }
 
+// The board's microsecond clock at t_s (wrapping like the board's).
+uint32_t micros_of(double t_s) {
+    return t_s > 0.0 ? static_cast<uint32_t>(static_cast<uint64_t>(t_s * 1e6 + 0.5) & 0xFFFFFFFFu) : 0u;
+}
+
 // A command from the Python API goes the wire's way: the core types back to
 // the message, then the one "from the wire" path the Robot uses (pengu/wire.h).
-Reply command(Controller& c, uint8_t msg_id, uint16_t seq, const GaitParams* g, const Limits* l) {
+Reply command(Controller& c, uint8_t msg_id, uint16_t seq, const GaitParams* g, const Limits* l,
+              const ExciteParams* e = nullptr) {
     Command cmd{};
     cmd.msg_id = msg_id;
     cmd.seq = seq;
+    if (e) {
+        const Refusal r = excite_from_wire(excite_to_wire(*e), &cmd.excite);
+        if (r.reason != kNackNone) return Reply{seq, msg_id, r.reason, r.field, r.value};
+    }
     if (g) {
         const Refusal r = gait_from_wire(gait_to_wire(*g), &cmd.gait);
         if (r.reason != kNackNone) return Reply{seq, msg_id, r.reason, r.field, r.value};
@@ -164,6 +174,7 @@ public:
             ControlInput in{};
             in.dt_s = have_t_ ? static_cast<float>(static_cast<double>(t_s) - last_t_) : 0.0f;
             in.time_ms = t_s > 0.0 ? static_cast<uint32_t>(t_s * 1000.0 + 0.5) : 0u;
+            in.time_us = micros_of(t_s);
             have_t_ = true;
             last_t_ = t_s;
             in.imu.ok = true;
@@ -246,6 +257,8 @@ static void bind_constants(nb::module_& m) {
     m.attr("IMU_FAIL_TICKS") = kImuFailTicks;
     m.attr("LOW_BATTERY_V") = kLowBatteryV;
     m.attr("HEALTH_CONFIRM_S") = kHealthConfirmS;
+    m.attr("EXCITE_TAPER_S") = kExciteTaperS;
+    m.attr("EXCITE_MULTISINE_MAX_COMPONENTS") = kExciteMultisineMaxComponents;
     {
         const GaitParams& d = kDefaultGait;
         nb::dict g;
@@ -338,6 +351,7 @@ static void bind_controller(nb::module_& m) {
                  ControlInput in{};
                  in.dt_s = pc.have_t ? static_cast<float>(t_s - pc.last_t) : 0.0f;
                  in.time_ms = t_s > 0.0 ? static_cast<uint32_t>(t_s * 1000.0 + 0.5) : 0u;
+                 in.time_us = micros_of(t_s);
                  pc.have_t = true;
                  pc.last_t = t_s;
                  std::memcpy(in.imu.quat, quat.data(), sizeof in.imu.quat);
@@ -391,6 +405,16 @@ static void bind_controller(nb::module_& m) {
                  return reply_dict(command(pc.c, kMsgSetLimits, seq, nullptr, &l));
              },
              "vel_limit_rad_s"_a, "watchdog_s"_a, "fall_angle_rad"_a, "seq"_a = 0)
+        .def("excite",
+             [](PyController& pc, uint8_t joint_mask, uint8_t signal, float amp, float offset, float f_start,
+                float f_end, float duration, uint16_t seq) {
+                 const ExciteParams e{joint_mask, signal, amp, offset, f_start, f_end, duration};
+                 return reply_dict(command(pc.c, kMsgExcite, seq, nullptr, nullptr, &e));
+             },
+             "joint_mask"_a, "signal"_a, "amp_rad"_a, "offset_rad"_a, "f_start_hz"_a, "f_end_hz"_a, "duration_s"_a,
+             "seq"_a = 0, "Start a per-joint excitation (the excite message's fields).")
+        .def_prop_ro("excite_phase", [](const PyController& pc) { return pc.c.excitation().phase(); },
+                     "0 off, 1 running, 2 holding the centre, 3 returning after a stop")
         .def("set_watchdog_enabled", [](PyController& pc, bool on) { pc.c.set_watchdog_enabled(on); })
         .def_prop_ro("state", [](const PyController& pc) { return pc.c.state(); })
         .def_prop_ro("fault_flags", [](const PyController& pc) { return pc.c.fault_flags(); })

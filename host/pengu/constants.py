@@ -61,3 +61,7 @@ SIM_TRIAL_RAMP_S = 1.0
 #: The model's hip zero: the hip angle with the legs vertical under an upright torso.
 HIP_VERTICAL_DEG = 30.0
 HIP_VERTICAL_RAD = 0.5235987755982988
+
+#: Per-joint excitation: envelope taper (s) and the multisine's largest harmonic.
+EXCITE_TAPER_S = 1.0
+EXCITE_MULTISINE_MAX_COMPONENTS = 16

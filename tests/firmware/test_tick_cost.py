@@ -204,3 +204,18 @@ def test_the_sysid_telemetry_profile_stays_within_budget(tmp_path_factory, measu
         print(f"\nSYSID profile tick cost: mean {mean:.0f} instructions/tick (default profile {base:.0f}), "
               f"worst {worst:.0f}; budget {budget}")
     assert worst <= budget, f"worst walking tick with the SYSID profile {worst:.0f} > budget {budget}"
+
+
+def test_the_excitation_stays_within_budget(tmp_path_factory, measured, capsys):
+    """A standing tick running the costliest excitation (a multisine of the most harmonics on
+    every joint) with the SYSID profile: what a bench identification run costs the board."""
+    tools()
+    m = _measure(_build(tmp_path_factory.mktemp("qemu_excite"), ["-DPENGU_HARNESS_SYSID=1", "-DPENGU_HARNESS_EXCITE=1"]))
+    assert m["exit"] == 0 and m["walking"] == 1 and m["faults"] == 0, m  # "walking": the excitation still runs
+    mean, worst = m["timer_total"] / m["cycles"] / TIMER_PER_INSN, m["timer_max"] / TIMER_PER_INSN
+    base = measured["timer_total"] / measured["cycles"] / TIMER_PER_INSN
+    budget = budget_insns(bus_time_s(250))
+    with capsys.disabled():
+        print(f"\nexcitation tick cost (multisine, all joints, SYSID profile): mean {mean:.0f} instructions/tick "
+              f"(walking, default profile {base:.0f}), worst {worst:.0f}; budget {budget}")
+    assert worst <= budget, f"worst excitation tick {worst:.0f} > budget {budget}"

@@ -11,6 +11,10 @@
 //   (ramps down) --amplitude 0--> STANDING --relax--> IDLE.
 //   Any state --estop--> FAULT; torque-on states --fall/servo error/IMU
 //   error--> FAULT. FAULT (torque off) is latched until clear_fault -> IDLE.
+//   excite (STANDING, stood up) runs a per-joint excitation in STANDING
+//   (pengu/excite.h): its goals take the same clamps and velocity limit;
+//   stop, watchdog, low battery and overtemp end it smoothly, e-stop, faults
+//   and relax at once.
 //   Every stand-up starts with the IMU sign check (pengu/imu_check.h); when
 //   it fails the robot stays STANDING, torso held, and start is refused
 //   (IMU_SIGN) until relax.
@@ -23,6 +27,7 @@
 #include <cstdint>
 
 #include "pengu/config.h"
+#include "pengu/excite.h"
 #include "pengu/gait.h"
 #include "pengu/imu_check.h"
 #include "pengu/safety.h"
@@ -47,6 +52,7 @@ struct Command {
     uint16_t seq;
     GaitParams gait;  // kMsgSetGait
     Limits limits;    // kMsgSetLimits
+    ExciteParams excite;  // kMsgExcite
 };
 
 struct Reply {
@@ -86,6 +92,7 @@ constexpr int kMaxEventsPerTick = 8;
 
 struct ControlInput {
     uint32_t time_ms;  // time since boot (reports only)
+    uint32_t time_us;  // the board's microsecond clock (the excitation's time; may wrap)
     float dt_s;        // time since the previous tick (clamped to [0, kMaxDtS]; 0 on the first)
     ImuSample imu;
     JointSample joints;
@@ -128,6 +135,7 @@ public:
     const Limits& limits() const { return limits_; }
     const GaitGenerator& gait() const { return gait_; }
     const TorsoRollController& torso() const { return torso_; }
+    const Excitation& excitation() const { return excite_; }
     bool standing_up() const { return standing_up_; }
     const ImuSignCheck& imu_check() const { return imu_check_; }
     uint8_t torque_mask() const { return torque_on() ? 0x1F : 0x00; }
@@ -158,8 +166,10 @@ private:
     Limits limits_{};
     GaitGenerator gait_{};
     TorsoRollController torso_{};
+    Excitation excite_{};
 
     uint32_t time_ms_ = 0;
+    uint32_t time_us_ = 0;
     float silence_s_ = 0.0f;  // since the last valid frame
     bool watchdog_enabled_ = false;
 

@@ -14,12 +14,12 @@
 namespace pengu {
 namespace proto {
 
-constexpr uint32_t kSchemaHash = 0x34493A66u;  // first 4 bytes (LE) of SHA-256 of the canonical schema
-constexpr uint16_t kProtocolVersion = 2;
+constexpr uint32_t kSchemaHash = 0xF7322617u;  // first 4 bytes (LE) of SHA-256 of the canonical schema
+constexpr uint16_t kProtocolVersion = 3;
 constexpr size_t kMaxPayload = 200;  // bytes of message fields
 constexpr size_t kHeaderSize = 3;  // msg_id u8 + seq u16
 constexpr size_t kCrcSize = 2;
-constexpr size_t kMessageCount = 23;
+constexpr size_t kMessageCount = 24;
 constexpr size_t kLargestMessage = 127;  // bytes
 
 // ---------------------------------------------------------------- enums
@@ -204,7 +204,7 @@ inline const char* to_string(NackReason v) {
     return "?";
 }
 
-// What an event frame reports.
+// What an event frame reports. EXCITE_START: an excite was accepted; EXCITE_END: its signal is over (the goals hold the centre pose, or are back at the start pose after a stop).
 enum class EventKind : uint8_t {
     kStateChange = 0,  // STATE_CHANGE
     kFault = 1,  // FAULT
@@ -216,8 +216,10 @@ enum class EventKind : uint8_t {
     kLimitsChanged = 7,  // LIMITS_CHANGED
     kCalibrationChanged = 8,  // CALIBRATION_CHANGED
     kBoot = 9,  // BOOT
+    kExciteStart = 10,  // EXCITE_START
+    kExciteEnd = 11,  // EXCITE_END
 };
-constexpr size_t kEventKindCount = 10;
+constexpr size_t kEventKindCount = 12;
 inline bool is_valid(EventKind v) {
     switch (v) {
         case EventKind::kStateChange:
@@ -230,6 +232,8 @@ inline bool is_valid(EventKind v) {
         case EventKind::kLimitsChanged:
         case EventKind::kCalibrationChanged:
         case EventKind::kBoot:
+        case EventKind::kExciteStart:
+        case EventKind::kExciteEnd:
             return true;
     }
     return false;
@@ -246,6 +250,8 @@ inline const char* to_string(EventKind v) {
         case EventKind::kLimitsChanged: return "LIMITS_CHANGED";
         case EventKind::kCalibrationChanged: return "CALIBRATION_CHANGED";
         case EventKind::kBoot: return "BOOT";
+        case EventKind::kExciteStart: return "EXCITE_START";
+        case EventKind::kExciteEnd: return "EXCITE_END";
     }
     return "?";
 }
@@ -330,6 +336,28 @@ inline const char* to_string(TelemetryProfile v) {
     switch (v) {
         case TelemetryProfile::kDefault: return "DEFAULT";
         case TelemetryProfile::kSysid: return "SYSID";
+    }
+    return "?";
+}
+
+// The excite message's signal. CHIRP: amp * sin(2 pi (f_start t + (f_end - f_start) t^2 / (2 duration))), frequency linear in time. MULTISINE: (amp / N) * sum over k = 1..N of sin(2 pi k f_start t + phi_k), harmonics of f_start up to f_end (N = floor(f_end / f_start), at most robot.toml [excite] multisine_max_components) with Schroeder phases phi_k = -pi k (k - 1) / N; its peak is amp at most.
+enum class ExciteSignal : uint8_t {
+    kChirp = 0,  // CHIRP
+    kMultisine = 1,  // MULTISINE
+};
+constexpr size_t kExciteSignalCount = 2;
+inline bool is_valid(ExciteSignal v) {
+    switch (v) {
+        case ExciteSignal::kChirp:
+        case ExciteSignal::kMultisine:
+            return true;
+    }
+    return false;
+}
+inline const char* to_string(ExciteSignal v) {
+    switch (v) {
+        case ExciteSignal::kChirp: return "CHIRP";
+        case ExciteSignal::kMultisine: return "MULTISINE";
     }
     return "?";
 }
@@ -1269,6 +1297,103 @@ inline int validate(const ServoWrite& m, float& bad_value) {
     return -1;
 }
 
+// excite (id 23, host_to_robot, 22 bytes): Per-joint excitation for identification (robot on a stand or a joint alone): every joint in joint_mask follows centre + envelope * signal, centre = its goal when accepted + offset_rad; the other joints hold their goals, the torso roll loop is suspended. The envelope and the offset rise over robot.toml [excite] taper_s, the envelope falls over the last taper_s; then the goals hold the centre until stop (offset back over taper_s) or relax. The goals pass the joint clamps and the velocity limit like gait goals; e-stop and faults end it with torque off; stop, the link watchdog, low battery and overtemp end the signal within taper_s and bring the offset back. Accepted only in STANDING after the stand-up (BAD_STATE otherwise, and while low battery or overtemp); refused OUT_OF_RANGE when a centre +- amp leaves a joint's range (field offset_rad or amp_rad), f_end_hz < f_start_hz, or the peak speed amp * (2 pi f_end + 1.5 / taper_s) + |offset| * 1.5 / taper_s exceeds the velocity limit (field f_end_hz). While it runs or holds, start and set_gait get BAD_STATE.
+struct Excite {
+    static constexpr uint8_t kId = 23;
+    static constexpr size_t kSize = 22;
+    static constexpr const char* kName = "excite";
+    static constexpr size_t kFieldCount = 7;
+    static constexpr uint8_t kFieldJointMask = 0;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldSignal = 1;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldAmpRad = 2;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldOffsetRad = 3;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldFStartHz = 4;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldFEndHz = 5;  // index in validate() / nack.field
+    static constexpr uint8_t kFieldDurationS = 6;  // index in validate() / nack.field
+    static constexpr uint8_t kJointMaskMin = 1;
+    static constexpr uint8_t kJointMaskMax = 31;
+    static constexpr float kAmpRadMin = 0.0f;
+    static constexpr float kAmpRadMax = 2.5f;
+    static constexpr float kOffsetRadMin = -2.5f;
+    static constexpr float kOffsetRadMax = 2.5f;
+    static constexpr float kFStartHzMin = 0.05f;
+    static constexpr float kFStartHzMax = 20.0f;
+    static constexpr float kFEndHzMin = 0.05f;
+    static constexpr float kFEndHzMax = 20.0f;
+    static constexpr float kDurationSMin = 2.0f;
+    static constexpr float kDurationSMax = 300.0f;
+    uint8_t joint_mask{};  // [1, 31]: Bit j: joint j is excited (31: all)
+    ExciteSignal signal{};
+    float amp_rad{};  // rad, [0.0, 2.5]: Peak amplitude (the goal swings +-amp about the centre)
+    float offset_rad{};  // rad, [-2.5, 2.5]: Centre relative to the joint's goal when accepted
+    float f_start_hz{};  // Hz, [0.05, 20.0]: Chirp start frequency; multisine base frequency
+    float f_end_hz{};  // Hz, [0.05, 20.0]: Chirp end frequency; multisine highest harmonic at most this
+    float duration_s{};  // s, [2.0, 300.0]: Length of the signal, tapers included
+};
+template <class F> inline void for_each_field(const Excite& m, F&& f) {
+    f("joint_mask", m.joint_mask);
+    f("signal", m.signal);
+    f("amp_rad", m.amp_rad);
+    f("offset_rad", m.offset_rad);
+    f("f_start_hz", m.f_start_hz);
+    f("f_end_hz", m.f_end_hz);
+    f("duration_s", m.duration_s);
+}
+template <class F> inline void for_each_field(Excite& m, F&& f) {
+    f("joint_mask", m.joint_mask);
+    f("signal", m.signal);
+    f("amp_rad", m.amp_rad);
+    f("offset_rad", m.offset_rad);
+    f("f_start_hz", m.f_start_hz);
+    f("f_end_hz", m.f_end_hz);
+    f("duration_s", m.duration_s);
+}
+inline size_t encode(const Excite& m, uint8_t* out) {
+    uint8_t* p = out;
+    wire::put_u8(p, m.joint_mask);
+    wire::put_u8(p, static_cast<uint8_t>(m.signal));
+    wire::put_f32(p, m.amp_rad);
+    wire::put_f32(p, m.offset_rad);
+    wire::put_f32(p, m.f_start_hz);
+    wire::put_f32(p, m.f_end_hz);
+    wire::put_f32(p, m.duration_s);
+    return Excite::kSize;
+}
+inline bool decode(const uint8_t* p, size_t n, Excite& out) {
+    if (n != Excite::kSize) return false;
+    out.joint_mask = wire::get_u8(p);
+    out.signal = static_cast<ExciteSignal>(wire::get_u8(p));
+    out.amp_rad = wire::get_f32(p);
+    out.offset_rad = wire::get_f32(p);
+    out.f_start_hz = wire::get_f32(p);
+    out.f_end_hz = wire::get_f32(p);
+    out.duration_s = wire::get_f32(p);
+    return true;
+}
+// Index of the first field out of range (or NaN where a range is given), -1 if all are valid.
+inline int validate(const Excite& m) {
+    if (m.joint_mask < Excite::kJointMaskMin || m.joint_mask > Excite::kJointMaskMax) return 0;
+    if (!is_valid(m.signal)) return 1;
+    if (!(m.amp_rad >= Excite::kAmpRadMin && m.amp_rad <= Excite::kAmpRadMax)) return 2;
+    if (!(m.offset_rad >= Excite::kOffsetRadMin && m.offset_rad <= Excite::kOffsetRadMax)) return 3;
+    if (!(m.f_start_hz >= Excite::kFStartHzMin && m.f_start_hz <= Excite::kFStartHzMax)) return 4;
+    if (!(m.f_end_hz >= Excite::kFEndHzMin && m.f_end_hz <= Excite::kFEndHzMax)) return 5;
+    if (!(m.duration_s >= Excite::kDurationSMin && m.duration_s <= Excite::kDurationSMax)) return 6;
+    return -1;
+}
+// The same, and the offending element's value as a float for nack.value (NaN if none).
+inline int validate(const Excite& m, float& bad_value) {
+    bad_value = std::numeric_limits<float>::quiet_NaN();
+    if (m.joint_mask < Excite::kJointMaskMin || m.joint_mask > Excite::kJointMaskMax) { bad_value = static_cast<float>(m.joint_mask); return 0; }
+    if (!is_valid(m.signal)) { bad_value = static_cast<float>(static_cast<uint8_t>(m.signal)); return 1; }
+    if (!(m.amp_rad >= Excite::kAmpRadMin && m.amp_rad <= Excite::kAmpRadMax)) { bad_value = static_cast<float>(m.amp_rad); return 2; }
+    if (!(m.offset_rad >= Excite::kOffsetRadMin && m.offset_rad <= Excite::kOffsetRadMax)) { bad_value = static_cast<float>(m.offset_rad); return 3; }
+    if (!(m.f_start_hz >= Excite::kFStartHzMin && m.f_start_hz <= Excite::kFStartHzMax)) { bad_value = static_cast<float>(m.f_start_hz); return 4; }
+    if (!(m.f_end_hz >= Excite::kFEndHzMin && m.f_end_hz <= Excite::kFEndHzMax)) { bad_value = static_cast<float>(m.f_end_hz); return 5; }
+    if (!(m.duration_s >= Excite::kDurationSMin && m.duration_s <= Excite::kDurationSMax)) { bad_value = static_cast<float>(m.duration_s); return 6; }
+    return -1;
+}
+
 // servo_reg (id 20, robot_to_host, 14 bytes): The result of a servo_read or servo_write, sent in the tick that ran it (after its ack).
 struct ServoReg {
     static constexpr uint8_t kId = 20;
@@ -1677,6 +1802,7 @@ inline int payload_size(uint8_t id) {
         case SetTelemetryProfile::kId: return static_cast<int>(SetTelemetryProfile::kSize);
         case ServoRead::kId: return static_cast<int>(ServoRead::kSize);
         case ServoWrite::kId: return static_cast<int>(ServoWrite::kSize);
+        case Excite::kId: return static_cast<int>(Excite::kSize);
         case ServoReg::kId: return static_cast<int>(ServoReg::kSize);
         case TelemetrySysid::kId: return static_cast<int>(TelemetrySysid::kSize);
         case Telemetry::kId: return static_cast<int>(Telemetry::kSize);
@@ -1707,6 +1833,7 @@ inline const char* message_name(uint8_t id) {
         case SetTelemetryProfile::kId: return SetTelemetryProfile::kName;
         case ServoRead::kId: return ServoRead::kName;
         case ServoWrite::kId: return ServoWrite::kName;
+        case Excite::kId: return Excite::kName;
         case ServoReg::kId: return ServoReg::kName;
         case TelemetrySysid::kId: return TelemetrySysid::kName;
         case Telemetry::kId: return Telemetry::kName;
@@ -1842,6 +1969,12 @@ inline bool visit(uint8_t id, const uint8_t* p, size_t n, Visitor&& v) {
             v(msg);
             return true;
         }
+        case Excite::kId: {
+            Excite msg;
+            if (!decode(p, n, msg)) return false;
+            v(msg);
+            return true;
+        }
         case ServoReg::kId: {
             ServoReg msg;
             if (!decode(p, n, msg)) return false;
@@ -1967,6 +2100,11 @@ inline bool visit_type(uint8_t id, F&& f) {
         }
         case ServoWrite::kId: {
             ServoWrite msg;
+            f(msg);
+            return true;
+        }
+        case Excite::kId: {
+            Excite msg;
             f(msg);
             return true;
         }

@@ -120,6 +120,7 @@ public:
     void on_message(uint16_t seq, const proto::SetLimits& m);
     void on_message(uint16_t seq, const proto::SetCalibration& m);
     void on_message(uint16_t seq, const proto::SetImuMount& m);
+    void on_message(uint16_t seq, const proto::Excite& m);
     void on_message(uint16_t seq, const proto::SetTelemetryRate& m);
     void on_message(uint16_t seq, const proto::SetTelemetryProfile& m);
     void on_message(uint16_t seq, const proto::ServoRead& m);

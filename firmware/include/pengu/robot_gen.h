@@ -61,4 +61,8 @@ constexpr float kTorsoKiPerS = 0.3f;
 constexpr float kTorsoIntegralMaxRad = 0.15f;
 constexpr float kTorsoFilterHz = 0.1f;
 
+// Per-joint excitation (excite.h): envelope taper and the multisine's largest harmonic.
+constexpr float kExciteTaperS = 1.0f;
+constexpr int kExciteMultisineMaxComponents = 16;
+
 }  // namespace pengu

@@ -3,6 +3,7 @@
 #include <cstdint>
 
 #include "pengu/config.h"
+#include "pengu/excite.h"
 #include "pengu/gait.h"
 
 namespace pengu {
@@ -30,5 +31,10 @@ uint8_t limit_goals(const float target[kNumJoints], const float prev[kNumJoints]
 // values and peak goals inside the joint ranges. Field indices per schema.
 Refusal check_gait(const GaitParams& p);
 Refusal check_limits(const Limits& l);
+// An excitation from the pose hold_rad under vel_limit_rad_s: finite values,
+// f_end >= f_start, every excited joint's centre +- amp inside its range
+// (field offset when the centre is out, else amp), and the peak speed bound
+// (excite_peak_speed_rad_s) within the limit (field f_end).
+Refusal check_excite(const ExciteParams& p, const float hold_rad[kNumJoints], float vel_limit_rad_s);
 
 }  // namespace pengu

@@ -43,6 +43,8 @@ constexpr uint8_t kEventGaitChanged = 6;
 constexpr uint8_t kEventLimitsChanged = 7;
 constexpr uint8_t kEventCalibrationChanged = 8;
 constexpr uint8_t kEventBoot = 9;
+constexpr uint8_t kEventExciteStart = 10;
+constexpr uint8_t kEventExciteEnd = 11;
 
 // bitfield Fault
 constexpr uint16_t kFaultWatchdog = 1u << 0;
@@ -82,6 +84,7 @@ constexpr uint8_t kMsgServoWrite = 19;
 constexpr uint8_t kMsgServoReg = 20;
 constexpr uint8_t kMsgSetTelemetryProfile = 21;
 constexpr uint8_t kMsgTelemetrySysid = 22;
+constexpr uint8_t kMsgExcite = 23;
 
 // Field indices (schema order) used in OUT_OF_RANGE nacks.
 namespace field {
@@ -90,6 +93,8 @@ constexpr uint8_t kGaitGait = 0, kGaitFreq = 1, kGaitHipPhase = 2, kGaitLegAmp =
 constexpr uint8_t kLimitsVel = 0, kLimitsWatchdog = 1, kLimitsFall = 2;
 constexpr uint8_t kCalibIds = 0, kCalibZero = 1, kCalibDirection = 2;
 constexpr uint8_t kMountAxis = 0, kMountSign = 1;
+constexpr uint8_t kExciteMask = 0, kExciteSignal = 1, kExciteAmp = 2, kExciteOffset = 3, kExciteFStart = 4,
+                  kExciteFEnd = 5, kExciteDuration = 6;
 }  // namespace field
 
 }  // namespace pengu

@@ -19,6 +19,7 @@ Refusal gait_from_wire(const proto::SetGait& m, GaitParams* out);
 Refusal limits_from_wire(const proto::SetLimits& m, Limits* out);
 Refusal calibration_from_wire(const proto::SetCalibration& m, Calibration* out);
 Refusal imu_mount_from_wire(const proto::SetImuMount& m, ImuMount* out);
+Refusal excite_from_wire(const proto::Excite& m, ExciteParams* out);
 // Servo register access: size 1, 2 or 4 inside the control table; for a write,
 // only an item of xm430::kWritable, at its size, with a value it allows.
 Refusal servo_read_from_wire(uint16_t seq, const proto::ServoRead& m, ServoRequest* out);
@@ -27,5 +28,6 @@ Refusal servo_write_from_wire(uint16_t seq, const proto::ServoWrite& m, ServoReq
 // The reverse, for callers that hold the core's types (the shim's Python API).
 proto::SetGait gait_to_wire(const GaitParams& p);
 proto::SetLimits limits_to_wire(const Limits& l);
+proto::Excite excite_to_wire(const ExciteParams& p);
 
 }  // namespace pengu

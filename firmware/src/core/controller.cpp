@@ -32,6 +32,7 @@ void Controller::enter_fault(uint16_t flag, uint8_t cause_event) {
     walk_after_stand_ = false;
     capture_pending_ = false;
     gait_.set_running(false);
+    excite_.cancel();
     transition(kStateFault);
 }
 
@@ -60,6 +61,7 @@ Reply Controller::handle(const Command& c) {
             return make_reply(c, kNackNone);
         case kMsgStop:  // never refused
             walk_after_stand_ = false;
+            excite_.stop(time_us_);
             if (state_ == kStateWalking) {
                 gait_.set_running(false);
                 transition(kStateStopping);
@@ -77,6 +79,7 @@ Reply Controller::handle(const Command& c) {
         case kMsgStand:
         case kMsgRelax:
         case kMsgSetLimits:
+        case kMsgExcite:
             break;
         default:
             return make_reply(c, kNackUnknownMessage);
@@ -85,6 +88,7 @@ Reply Controller::handle(const Command& c) {
 
     switch (c.msg_id) {
         case kMsgSetGait: {
+            if (excite_.active()) return make_reply(c, kNackBadState);  // the excitation holds the pose
             const Refusal r = check_gait(c.gait);
             if (r.reason != kNackNone) return make_reply(c, r.reason, r.field, r.value);
             if (state_ == kStateIdle)
@@ -102,7 +106,18 @@ Reply Controller::handle(const Command& c) {
             push_event(kEventLimitsChanged, state_, state_);
             return make_reply(c, kNackNone);
         }
+        case kMsgExcite: {
+            if (state_ != kStateStanding || standing_up_ || walk_after_stand_ || excite_.active() ||
+                (fault_flags_ & (kFaultLowBattery | kFaultOvertemp)))
+                return make_reply(c, kNackBadState, kNoField, static_cast<float>(state_));
+            const Refusal r = check_excite(c.excite, prev_goal_, limits_.vel_limit_rad_s);
+            if (r.reason != kNackNone) return make_reply(c, r.reason, r.field, r.value);
+            excite_.start(c.excite, prev_goal_, time_us_);
+            push_event(kEventExciteStart, state_, state_);
+            return make_reply(c, kNackNone);
+        }
         case kMsgStart:
+            if (excite_.active()) return make_reply(c, kNackBadState);  // stop it first
             if (fault_flags_ & (kFaultLowBattery | kFaultOvertemp)) return make_reply(c, kNackBadState);
             if (fault_flags_ & kFaultImuSign) return make_reply(c, kNackImuSign, kNoField, imu_check_.slope());
             if (state_ == kStateIdle) {
@@ -132,6 +147,7 @@ Reply Controller::handle(const Command& c) {
         case kMsgRelax:
             if (state_ == kStateStanding) {
                 standing_up_ = false;
+                excite_.cancel();
                 walk_after_stand_ = false;
                 fault_flags_ &= static_cast<uint16_t>(~kFaultImuSign);
                 transition(kStateIdle);
@@ -163,6 +179,7 @@ float Controller::begin_tick(const ControlInput& in) {
     if (!(dt > 0.0f)) dt = 0.0f;  // also NaN
     if (dt > kMaxDtS) dt = kMaxDtS;
     time_ms_ = in.time_ms;
+    time_us_ = in.time_us;
     for (int j = 0; j < kNumJoints; ++j) pos_[j] = in.joints.pos_rad[j];
     return dt;
 }
@@ -186,6 +203,7 @@ void Controller::check_link_watchdog() {
     fault_flags_ |= kFaultWatchdog;
     push_event(kEventWatchdog, state_, state_ == kStateWalking ? kStateStopping : state_);
     walk_after_stand_ = false;
+    excite_.stop(time_us_);
     if (state_ == kStateWalking) {
         gait_.set_running(false);
         transition(kStateStopping);
@@ -236,6 +254,7 @@ void Controller::check_power_and_heat(const JointSample& j, float dt) {
         overtemp_s_ = 0.0f;
         if (tmax < kOverTempC - 5.0f) fault_flags_ &= static_cast<uint16_t>(~kFaultOvertemp);
     }
+    if (fault_flags_ & (kFaultLowBattery | kFaultOvertemp)) excite_.stop(time_us_);
     if ((fault_flags_ & (kFaultLowBattery | kFaultOvertemp)) && state_ == kStateWalking) {
         gait_.set_running(false);
         transition(kStateStopping);
@@ -300,13 +319,22 @@ float Controller::compute_goals(const ControlInput& in, float roll, float dt, Co
     if (state_ == kStateStopping && gait_.fully_down() && !gait_.running()) transition(kStateStanding);
 
     float raw[kNumJoints];
-    gait_.joint_goals(raw);
-    const float target = gait_.roll_target_rad();
-    if (standing_up_) {
-        const float w = smoothstep(stand_t_ / kStandUpS);
-        for (int j = 0; j < kNumJoints; ++j) raw[j] = stand_from_[j] + (raw[j] - stand_from_[j]) * w;
+    float target = 0.0f;
+    if (excite_.active()) {
+        // The excitation's goals replace the standing pose (the gait is ramped
+        // down: its goals are that pose, not computed); the roll loop waits,
+        // primed again from the present pose when it resumes.
+        if (excite_.goals(time_us_, raw)) push_event(kEventExciteEnd, state_, state_);
+        torso_.reset();
+    } else {
+        gait_.joint_goals(raw);
+        target = gait_.roll_target_rad();
+        if (standing_up_) {
+            const float w = smoothstep(stand_t_ / kStandUpS);
+            for (int j = 0; j < kNumJoints; ++j) raw[j] = stand_from_[j] + (raw[j] - stand_from_[j]) * w;
+        }
+        stand_up_torso(in, roll, dt, target, &raw[kJointTorsoRoll]);
     }
-    stand_up_torso(in, roll, dt, target, &raw[kJointTorsoRoll]);
     if (limit_goals(raw, prev_goal_, limits_.vel_limit_rad_s, dt, out.goal_rad)) ++vel_clip_count_;
     for (int j = 0; j < kNumJoints; ++j) prev_goal_[j] = out.goal_rad[j];
     out.torque_mask = 0x1F;

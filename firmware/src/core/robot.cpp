@@ -37,6 +37,10 @@ PENGU_SAME(kEventGaitChanged, proto::EventKind::kGaitChanged);
 PENGU_SAME(kEventLimitsChanged, proto::EventKind::kLimitsChanged);
 PENGU_SAME(kEventCalibrationChanged, proto::EventKind::kCalibrationChanged);
 PENGU_SAME(kEventBoot, proto::EventKind::kBoot);
+PENGU_SAME(kEventExciteStart, proto::EventKind::kExciteStart);
+PENGU_SAME(kEventExciteEnd, proto::EventKind::kExciteEnd);
+PENGU_SAME(kExciteChirp, proto::ExciteSignal::kChirp);
+PENGU_SAME(kExciteMultisine, proto::ExciteSignal::kMultisine);
 PENGU_SAME(kGaitU, proto::Gait::kU);
 PENGU_SAME(kGaitR, proto::Gait::kR);
 PENGU_SAME(kStanceNone, proto::Stance::kNone);
@@ -63,7 +67,7 @@ static_assert(kMsgHello == proto::Hello::kId && kMsgInfo == proto::Info::kId && 
                   kMsgServoRead == proto::ServoRead::kId && kMsgServoWrite == proto::ServoWrite::kId &&
                   kMsgServoReg == proto::ServoReg::kId &&
                   kMsgSetTelemetryProfile == proto::SetTelemetryProfile::kId &&
-                  kMsgTelemetrySysid == proto::TelemetrySysid::kId,
+                  kMsgTelemetrySysid == proto::TelemetrySysid::kId && kMsgExcite == proto::Excite::kId,
               "message ids");
 static_assert(field::kGaitGait == proto::SetGait::kFieldGait && field::kGaitFreq == proto::SetGait::kFieldFreqHz &&
                   field::kGaitHipPhase == proto::SetGait::kFieldHipPhaseRad &&
@@ -85,6 +89,15 @@ static_assert(field::kCalibIds == proto::SetCalibration::kFieldServoIds &&
 static_assert(field::kMountAxis == proto::SetImuMount::kFieldAxis &&
                   field::kMountSign == proto::SetImuMount::kFieldSign,
               "set_imu_mount fields");
+static_assert(field::kExciteMask == proto::Excite::kFieldJointMask &&
+                  field::kExciteSignal == proto::Excite::kFieldSignal &&
+                  field::kExciteAmp == proto::Excite::kFieldAmpRad &&
+                  field::kExciteOffset == proto::Excite::kFieldOffsetRad &&
+                  field::kExciteFStart == proto::Excite::kFieldFStartHz &&
+                  field::kExciteFEnd == proto::Excite::kFieldFEndHz &&
+                  field::kExciteDuration == proto::Excite::kFieldDurationS,
+              "excite fields");
+static_assert(kAllJoints == proto::Excite::kJointMaskMax, "excite.joint_mask: every joint");
 static_assert(kNumJoints == static_cast<int>(proto::kJointCount), "joints");
 static_assert(kServoResultOk == static_cast<uint8_t>(proto::ServoResult::kOk) &&
                   kServoResultTimeout == static_cast<uint8_t>(proto::ServoResult::kTimeout) &&
@@ -201,6 +214,7 @@ void Robot::tick(uint32_t now_us, const ImuSample& imu, const ServoSample& servo
     // Servo side -> joint side; sensor axes -> torso axes.
     ControlInput in{};
     in.time_ms = time_ms_;
+    in.time_us = now_us;
     in.dt_s = dt;
     imu_.apply(imu, in.imu);
     // A servo the supervision does not drive is a servo error at once (not after

@@ -254,6 +254,13 @@ void Robot::on_message(uint16_t seq, const proto::SetLimits& m) {
     if (Queued* q = enqueue(seq, kMsgSetLimits)) q->cmd.limits = l;
 }
 
+void Robot::on_message(uint16_t seq, const proto::Excite& m) {
+    ExciteParams p{};
+    const Refusal r = excite_from_wire(m, &p);
+    if (r.reason != kNackNone) return send_nack(seq, proto::Excite::kId, r.reason, r.field, r.value);
+    if (Queued* q = enqueue(seq, kMsgExcite)) q->cmd.excite = p;
+}
+
 void Robot::on_message(uint16_t seq, const proto::SetTelemetryRate& m) {
     if (proto::validate(m) >= 0)
         return send_nack(seq, proto::SetTelemetryRate::kId, kNackOutOfRange, 0, static_cast<float>(m.rate_hz));

@@ -56,6 +56,28 @@ Refusal check_gait(const GaitParams& p) {
     return kOk;
 }
 
+Refusal check_excite(const ExciteParams& p, const float hold_rad[kNumJoints], float vel_limit_rad_s) {
+    if (p.joint_mask == 0 || (p.joint_mask & ~kAllJoints)) 
+        return {kNackOutOfRange, field::kExciteMask, static_cast<float>(p.joint_mask)};
+    if (p.signal != kExciteChirp && p.signal != kExciteMultisine)
+        return {kNackOutOfRange, field::kExciteSignal, static_cast<float>(p.signal)};
+    if (bad(p.amp_rad) || p.amp_rad < 0.0f) return {kNackOutOfRange, field::kExciteAmp, p.amp_rad};
+    if (bad(p.offset_rad)) return {kNackOutOfRange, field::kExciteOffset, p.offset_rad};
+    if (bad(p.f_start_hz) || !(p.f_start_hz > 0.0f)) return {kNackOutOfRange, field::kExciteFStart, p.f_start_hz};
+    if (bad(p.f_end_hz) || p.f_end_hz < p.f_start_hz) return {kNackOutOfRange, field::kExciteFEnd, p.f_end_hz};
+    if (bad(p.duration_s) || !(p.duration_s > 0.0f)) return {kNackOutOfRange, field::kExciteDuration, p.duration_s};
+    for (int j = 0; j < kNumJoints; ++j) {
+        if (!((p.joint_mask >> j) & 1u)) continue;
+        const float c = hold_rad[j] + p.offset_rad;
+        if (c < kJointRange[j].min_rad || c > kJointRange[j].max_rad)
+            return {kNackOutOfRange, field::kExciteOffset, p.offset_rad};
+        if (c - p.amp_rad < kJointRange[j].min_rad || c + p.amp_rad > kJointRange[j].max_rad)
+            return {kNackOutOfRange, field::kExciteAmp, p.amp_rad};
+    }
+    if (excite_peak_speed_rad_s(p) > vel_limit_rad_s) return {kNackOutOfRange, field::kExciteFEnd, p.f_end_hz};
+    return kOk;
+}
+
 Refusal check_limits(const Limits& l) {
     if (bad(l.vel_limit_rad_s) || !(l.vel_limit_rad_s > 0.0f) || l.vel_limit_rad_s > kDefaultVelLimitRadS * 1.0001f)
         return {kNackOutOfRange, field::kLimitsVel, l.vel_limit_rad_s};

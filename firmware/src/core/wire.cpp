@@ -97,6 +97,30 @@ proto::SetLimits limits_to_wire(const Limits& l) {
     return m;
 }
 
+Refusal excite_from_wire(const proto::Excite& m, ExciteParams* out) {
+    const int bad = proto::validate(m);
+    if (bad >= 0) {
+        const float v[7] = {static_cast<float>(m.joint_mask), static_cast<float>(static_cast<uint8_t>(m.signal)),
+                            m.amp_rad, m.offset_rad, m.f_start_hz, m.f_end_hz, m.duration_s};
+        return out_of_range(bad, v[bad]);
+    }
+    *out = ExciteParams{m.joint_mask, static_cast<uint8_t>(m.signal), m.amp_rad, m.offset_rad,
+                        m.f_start_hz, m.f_end_hz, m.duration_s};
+    return kAccepted;
+}
+
+proto::Excite excite_to_wire(const ExciteParams& p) {
+    proto::Excite m;
+    m.joint_mask = p.joint_mask;
+    m.signal = static_cast<proto::ExciteSignal>(p.signal);
+    m.amp_rad = p.amp_rad;
+    m.offset_rad = p.offset_rad;
+    m.f_start_hz = p.f_start_hz;
+    m.f_end_hz = p.f_end_hz;
+    m.duration_s = p.duration_s;
+    return m;
+}
+
 namespace {
 // What a servo_read / servo_write may address (-1 ok, else the field at fault).
 template <class Msg>

@@ -252,15 +252,34 @@ def _freq_list(ctx, param, value: str) -> tuple[float, ...]:
               help="Hip amplitude, peak to peak about the 30° vertical [deg] (the gait's 45° at most).")
 @click.option("--torso-amp", type=Number(0.0, 57.0), default=20.0, show_default=True,
               help="Torso roll target, peak to peak [deg] (gait R; inside the ±28.6° torso range).")
+@click.option("--signal", type=click.Choice(["chirp", "multisine"]), default=None,
+              help="Per-joint excitation run by the firmware instead of the gait's stepped sine: a chirp "
+                   "(frequency linear from --f-start to --f-end) or a Schroeder multisine (harmonics of --f-start "
+                   "up to --f-end).")
+@click.option("--joint", default="all", show_default=True, metavar="NAME|all",
+              help=f"--signal: the joint to excite ({', '.join(JOINTS)}) or all.")
+@click.option("--amp", "amp_deg", type=Number(0.0, 143.0), default=10.0, show_default=True,
+              help="--signal: peak amplitude about the centre [deg].")
+@click.option("--offset", "offset_deg", type=Number(-143.0, 143.0), default=0.0, show_default=True,
+              help="--signal: centre relative to the standing pose [deg].")
+@click.option("--f-start", "f_start_hz", type=Number(0.05, 20.0), default=0.2, show_default=True,
+              help="--signal: chirp start frequency, multisine base frequency [Hz].")
+@click.option("--f-end", "f_end_hz", type=Number(0.05, 20.0), default=3.0, show_default=True,
+              help="--signal: chirp end frequency, multisine highest harmonic at most [Hz].")
+@click.option("--duration", "duration_s", type=Number(2.0, 300.0), default=20.0, show_default=True,
+              help="--signal: length of the signal, its 1 s tapers included [s].")
 @click.option("--dry-run", is_flag=True, help="Print the commands and their times as JSON; send nothing.")
 def excite(port: str, freqs: tuple, step_s: float, leg_amp: float, hip_amp: float, torso_amp: float,
-           dry_run: bool) -> None:
+           signal: str | None, joint: str, amp_deg: float, offset_deg: float, f_start_hz: float, f_end_hz: float,
+           duration_s: float, dry_run: bool) -> None:
     """Stand excitation for `pengu sim fit` (robot on a stand, docs/sim-to-real.md).
 
-    stand, then gait R stepping through the stride frequencies with cranks,
-    hips and torso roll target swinging, then stop: gait commands only, so the
-    firmware's joint clamps, velocity limit and watchdog stay in force. Record
-    it with `pengu telemetry log --rate 100` on the same --port meanwhile.
+    Without --signal: stand, then gait R stepping through the stride
+    frequencies with cranks, hips and torso roll target swinging, then stop.
+    With --signal: stand, then the firmware's own per-joint chirp or multisine
+    (the excite message), then stop. Either way the firmware's joint clamps,
+    velocity limit, e-stop and watchdog stay in force. Record it with
+    `pengu telemetry log --rate 100 --profile sysid` on the same --port meanwhile.
     """
     import json
     import time
@@ -268,7 +287,12 @@ def excite(port: str, freqs: tuple, step_s: float, leg_amp: float, hip_amp: floa
     from pengu.excite import stand_program
     from pengu.protocol import generated as g
 
-    program, duration = stand_program(freqs, step_s, leg_amp, hip_amp, torso_amp)
+    if signal is not None:
+        from pengu.joint_excite import joint_program
+
+        program, duration = joint_program(signal, joint, amp_deg, offset_deg, f_start_hz, f_end_hz, duration_s)
+    else:
+        program, duration = stand_program(freqs, step_s, leg_amp, hip_amp, torso_amp)
     if dry_run:
         click.echo(json.dumps({"duration_s": duration, "commands": [
             {"t_s": round(t, 3), "message": type(m).NAME, **m.to_dict()} for t, m in program]}))

@@ -11,8 +11,8 @@ from enum import IntEnum, IntFlag
 
 from pengu.protocol.spec import FieldSpec, Message, MessageSpec
 
-SCHEMA_HASH = 0x34493A66
-PROTOCOL_VERSION = 2
+SCHEMA_HASH = 0xF7322617
+PROTOCOL_VERSION = 3
 MAX_PAYLOAD = 200
 HANDSHAKE_IDS = frozenset({0, 1})
 HANDSHAKE_PREFIX_FORMAT = "<HI"  # protocol_version u16, schema_hash u32 (frozen)
@@ -77,7 +77,7 @@ class NackReason(IntEnum):
 
 
 class EventKind(IntEnum):
-    "What an event frame reports."
+    "What an event frame reports. EXCITE_START: an excite was accepted; EXCITE_END: its signal is over (the goals hold the centre pose, or are back at the start pose after a stop)."
 
     STATE_CHANGE = 0
     FAULT = 1
@@ -89,6 +89,8 @@ class EventKind(IntEnum):
     LIMITS_CHANGED = 7
     CALIBRATION_CHANGED = 8
     BOOT = 9
+    EXCITE_START = 10
+    EXCITE_END = 11
 
 
 class ServoWatchdog(IntEnum):
@@ -116,6 +118,13 @@ class TelemetryProfile(IntEnum):
 
     DEFAULT = 0
     SYSID = 1
+
+
+class ExciteSignal(IntEnum):
+    "The excite message's signal. CHIRP: amp * sin(2 pi (f_start t + (f_end - f_start) t^2 / (2 duration))), frequency linear in time. MULTISINE: (amp / N) * sum over k = 1..N of sin(2 pi k f_start t + phi_k), harmonics of f_start up to f_end (N = floor(f_end / f_start), at most robot.toml [excite] multisine_max_components) with Schroeder phases phi_k = -pi k (k - 1) / N; its peak is amp at most."
+
+    CHIRP = 0
+    MULTISINE = 1
 
 
 class Fault(IntFlag):
@@ -367,6 +376,23 @@ class ServoWrite(Message):
     addr: int = 0  # [0, 146]: Control-table address
     size: int = 0  # [1, 4]: Bytes: the item's size (1, 2 or 4)
     value: int = 0  # Raw register value (little-endian on the servo bus)
+
+
+@dataclass(frozen=True)
+class Excite(Message):
+    "excite (id 23, host_to_robot): Per-joint excitation for identification (robot on a stand or a joint alone): every joint in joint_mask follows centre + envelope * signal, centre = its goal when accepted + offset_rad; the other joints hold their goals, the torso roll loop is suspended. The envelope and the offset rise over robot.toml [excite] taper_s, the envelope falls over the last taper_s; then the goals hold the centre until stop (offset back over taper_s) or relax. The goals pass the joint clamps and the velocity limit like gait goals; e-stop and faults end it with torque off; stop, the link watchdog, low battery and overtemp end the signal within taper_s and bring the offset back. Accepted only in STANDING after the stand-up (BAD_STATE otherwise, and while low battery or overtemp); refused OUT_OF_RANGE when a centre +- amp leaves a joint's range (field offset_rad or amp_rad), f_end_hz < f_start_hz, or the peak speed amp * (2 pi f_end + 1.5 / taper_s) + |offset| * 1.5 / taper_s exceeds the velocity limit (field f_end_hz). While it runs or holds, start and set_gait get BAD_STATE."
+
+    NAME = "excite"
+    ID = 23
+    SIZE = 22
+
+    joint_mask: int = 0  # [1, 31]: Bit j: joint j is excited (31: all)
+    signal: ExciteSignal = ExciteSignal.CHIRP
+    amp_rad: float = 0.0  # rad, [0.0, 2.5]: Peak amplitude (the goal swings +-amp about the centre)
+    offset_rad: float = 0.0  # rad, [-2.5, 2.5]: Centre relative to the joint's goal when accepted
+    f_start_hz: float = 0.0  # Hz, [0.05, 20.0]: Chirp start frequency; multisine base frequency
+    f_end_hz: float = 0.0  # Hz, [0.05, 20.0]: Chirp end frequency; multisine highest harmonic at most this
+    duration_s: float = 0.0  # s, [2.0, 300.0]: Length of the signal, tapers included
 
 
 @dataclass(frozen=True)
@@ -629,6 +655,20 @@ MESSAGES: tuple[MessageSpec, ...] = (
             FieldSpec(1, 'addr', 'u16', 'u16', 1, False, '', 0, 146, None, "Control-table address"),
             FieldSpec(2, 'size', 'u8', 'u8', 1, False, '', 1, 4, None, "Bytes: the item's size (1, 2 or 4)"),
             FieldSpec(3, 'value', 'u32', 'u32', 1, False, '', None, None, None, "Raw register value (little-endian on the servo bus)"),
+        ),
+    ),
+    MessageSpec(
+        id=23, name='excite', cls=Excite, format='<BBfffff', size=22,
+        direction='host_to_robot',
+        doc="Per-joint excitation for identification (robot on a stand or a joint alone): every joint in joint_mask follows centre + envelope * signal, centre = its goal when accepted + offset_rad; the other joints hold their goals, the torso roll loop is suspended. The envelope and the offset rise over robot.toml [excite] taper_s, the envelope falls over the last taper_s; then the goals hold the centre until stop (offset back over taper_s) or relax. The goals pass the joint clamps and the velocity limit like gait goals; e-stop and faults end it with torque off; stop, the link watchdog, low battery and overtemp end the signal within taper_s and bring the offset back. Accepted only in STANDING after the stand-up (BAD_STATE otherwise, and while low battery or overtemp); refused OUT_OF_RANGE when a centre +- amp leaves a joint's range (field offset_rad or amp_rad), f_end_hz < f_start_hz, or the peak speed amp * (2 pi f_end + 1.5 / taper_s) + |offset| * 1.5 / taper_s exceeds the velocity limit (field f_end_hz). While it runs or holds, start and set_gait get BAD_STATE.",
+        fields=(
+            FieldSpec(0, 'joint_mask', 'u8', 'u8', 1, False, '', 1, 31, None, "Bit j: joint j is excited (31: all)"),
+            FieldSpec(1, 'signal', 'ExciteSignal', 'u8', 1, False, '', None, None, ExciteSignal, ""),
+            FieldSpec(2, 'amp_rad', 'f32', 'f32', 1, False, 'rad', 0.0, 2.5, None, "Peak amplitude (the goal swings +-amp about the centre)"),
+            FieldSpec(3, 'offset_rad', 'f32', 'f32', 1, False, 'rad', -2.5, 2.5, None, "Centre relative to the joint's goal when accepted"),
+            FieldSpec(4, 'f_start_hz', 'f32', 'f32', 1, False, 'Hz', 0.05, 20.0, None, "Chirp start frequency; multisine base frequency"),
+            FieldSpec(5, 'f_end_hz', 'f32', 'f32', 1, False, 'Hz', 0.05, 20.0, None, "Chirp end frequency; multisine highest harmonic at most this"),
+            FieldSpec(6, 'duration_s', 'f32', 'f32', 1, False, 's', 2.0, 300.0, None, "Length of the signal, tapers included"),
         ),
     ),
     MessageSpec(

@@ -51,6 +51,7 @@ SECTIONS: dict[str, tuple[str, ...]] = {
     "torso": ("ki_per_s", "integral_max_rad", "filter_hz"),
     "sim_trial": ("ramp_s",),
     "model": ("hip_vertical_deg",),
+    "excite": ("taper_s", "multisine_max_components"),
 }
 #: The message whose fields each default section fills.
 DEFAULT_MESSAGES = {"default_gait": "set_gait", "default_limits": "set_limits"}
@@ -73,6 +74,7 @@ class RobotConstants:
     torso: dict[str, float]
     sim_trial: dict[str, float]
     model: dict[str, float]
+    excite: dict[str, Any]
     gait_codes: tuple[tuple[str, int], ...]  # enum Gait, (name, value) by value
 
     def joint(self, name: str) -> JointLimits:
@@ -148,6 +150,8 @@ class _Validator:
                 self.fail(f"[torso].{k}", f"{v} must be > 0")
         if not rc.sim_trial["ramp_s"] > 0:
             self.fail("[sim_trial].ramp_s", f"{rc.sim_trial['ramp_s']} must be > 0")
+        if not rc.excite["taper_s"] > 0:
+            self.fail("[excite].taper_s", f"{rc.excite['taper_s']} must be > 0")
         hip, vertical = rc.joint("hip_l"), math.radians(rc.model["hip_vertical_deg"])
         if not hip.min_rad < vertical < hip.max_rad:
             self.fail("[model].hip_vertical_deg", f"{rc.model['hip_vertical_deg']} deg must lie inside the hips' "
@@ -169,6 +173,9 @@ class _Validator:
             if k == "gait":
                 if not isinstance(v, str):
                     self.fail(f"[{name}].gait", f"{v!r} must be a string naming a value of enum Gait")
+            elif k == "multisine_max_components":
+                if not (isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= 64):
+                    self.fail(f"[{name}].{k}", f"{v!r} must be an integer in [1, 64]")
             elif k == "rate_hz":
                 if not (isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= 0xFFFF):
                     self.fail(f"[{name}].rate_hz", f"{v!r} must be an integer in [1, 65535]")

@@ -102,6 +102,10 @@ def gen_cpp(rc: RobotConstants, s: Schema) -> str:
     for k, v in rc.torso.items():
         w(f"constexpr float kTorso{const_camel(k)[1:]} = {_f(v)};")
     w("")
+    w("// Per-joint excitation (excite.h): envelope taper and the multisine's largest harmonic.")
+    w(f"constexpr float kExciteTaperS = {_f(rc.excite['taper_s'])};")
+    w(f"constexpr int kExciteMultisineMaxComponents = {rc.excite['multisine_max_components']};")
+    w("")
     w("}  // namespace pengu")
     return "\n".join(o) + "\n"
 
@@ -163,6 +167,10 @@ def gen_py(rc: RobotConstants, s: Schema) -> str:
     w("#: The model's hip zero: the hip angle with the legs vertical under an upright torso.")
     w(f"HIP_VERTICAL_DEG = {rc.model['hip_vertical_deg']!r}")
     w(f"HIP_VERTICAL_RAD = {math.radians(rc.model['hip_vertical_deg'])!r}")
+    w("")
+    w("#: Per-joint excitation: envelope taper (s) and the multisine's largest harmonic.")
+    w(f"EXCITE_TAPER_S = {rc.excite['taper_s']!r}")
+    w(f"EXCITE_MULTISINE_MAX_COMPONENTS = {rc.excite['multisine_max_components']!r}")
     return "\n".join(o) + "\n"
 
 

@@ -255,8 +255,21 @@ int main() {
 #endif
     // Servos are found and configured a few per cycle; start once all five are.
     while (loop.servos().usable_mask() != (1u << pengu::kNumJoints) - 1 && k < kMaxWarmup) timed(++k);
+#if PENGU_HARNESS_EXCITE
+    // Stand, then the costliest excitation: a multisine of the most harmonics on every joint.
+    link_.send(pengu::proto::Stand{});
+    timed(++k);
+    while (robot.controller().standing_up() && k < kMaxWarmup) timed(++k);
+#ifndef PENGU_HARNESS_EXCITE_SIGNAL
+#define PENGU_HARNESS_EXCITE_SIGNAL kMultisine
+#endif
+    link_.send(pengu::proto::Excite{pengu::kAllJoints, pengu::proto::ExciteSignal::PENGU_HARNESS_EXCITE_SIGNAL, 0.2f, 0.0f, 0.25f,
+                                    0.25f * pengu::kExciteMultisineMaxComponents, 60.0f});
+    timed(++k);
+#else
     link_.send(pengu::proto::Start{});  // IDLE -> stand up -> WALKING
     while (robot.controller().state() != pengu::kStateWalking && k < kMaxWarmup) timed(++k);
+#endif
     const uint32_t warmup = static_cast<uint32_t>(k);
     const uint32_t usable = loop.servos().usable_mask();
     const uint32_t calib = timed_loop(kCalibTurns) - overhead;
@@ -269,7 +282,11 @@ int main() {
         total += d;
         if (d > worst) worst = d;
     }
+#if PENGU_HARNESS_EXCITE
+    const bool walking = robot.controller().excitation().phase() == pengu::Excitation::kRun;  // still running
+#else
     const bool walking = robot.controller().state() == pengu::kStateWalking;
+#endif
     const uint32_t faults = robot.controller().fault_flags();
     // Then the worst input: kBurst heartbeats and an estop in one read (the e-stop guarantee).
     for (int i = 0; i < kBurst; ++i) link_.send(pengu::proto::Heartbeat{});
