@@ -100,6 +100,11 @@ def test_fit_recovers_the_perturbation(logs, tmp_path):
              "delay_s": t.delay_s}
     assert not rep["ill_conditioned"], rep["condition_number"]
     assert [row["name"] for row in rep["parameters"]] == list(truth)
+    # a log without the SYSID profile: the telemetry goals drive the model, no velocity residual
+    from pengu_sim.sysid.fit import COMMAND_TELEMETRY
+
+    assert rep["inputs"] == [{"log": str(logs["perturbed"]), "command": COMMAND_TELEMETRY,
+                              "signals": ["present position", "present current"]}]
     for row in rep["parameters"]:
         true, est, half = truth[row["name"]], row["estimate"], row["ci95_half"]
         lo, hi = row["ci95"]

@@ -124,15 +124,20 @@ def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu:
 @click.option("--no-current", is_flag=True,
               help="Fit the present positions only (default: positions and currents; the model's current "
                    "is the actuator torque over the XM430's 1.78 N·m/A).")
+@click.option("--no-velocity", is_flag=True,
+              help="Leave Present Velocity out of the residual of logs recorded with the SYSID profile "
+                   "(default: positions, currents and, where the log has them, velocities).")
 @click.option("--verbose", is_flag=True, help="Print the optimizer's iterations.")
 def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: int, out: str | None,
-        contact_out: str, seeds: int, contact_params: str, as_json: bool, plots_dir: str | None, report_html: str | None, torque_limit: bool, no_current: bool, verbose: bool) -> None:
+        contact_out: str, seeds: int, contact_params: str, as_json: bool, plots_dir: str | None, report_html: str | None, torque_limit: bool, no_current: bool, no_velocity: bool, verbose: bool) -> None:
     """Identify the servo model from stand logs (mujoco.sysid), or the floor friction from walking trials.
 
     --params servo: the logs are of the robot on a stand (`pengu gait excite`, docs/sim-to-real.md).
     The logged goals drive the model through a command delay; kp, damping,
     armature, frictionloss and the delay are fitted to the logged present
-    position and current, within physical bounds, with 95 % intervals.
+    position and current, within physical bounds, with 95 % intervals. A log
+    recorded with the SYSID profile adds Present Velocity to the residual, and
+    its goals as written to the servos, on the tick clock, are the input.
     Ill-conditioned fits and undetermined parameters are named as such.
 
     --params contact: LOGS are walking trials with motion capture (C3D with the
@@ -170,19 +175,19 @@ def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: in
         distinct_paths({f"LOGS[{i}]": p for i, p in enumerate(logs)},
                        {"--out": servo_out, "--contact-out": contact_out, "--report": report_html})
         servo = _fit_servo(stand, per_joint, config, mu, max_iters, servo_out, plots_dir, report_html,
-                           torque_limit, no_current, verbose, as_json=as_json)
+                           torque_limit, no_current, no_velocity, verbose, as_json=as_json)
         contact = _fit_contact(trials, contact_out, seeds, as_json=as_json, echo_json=False, profiles=profiles)
         if as_json:
             click.echo(json.dumps(strict_json({"servo": servo, "contact": contact}), indent=2))
         return
     rep = _fit_servo(logs, per_joint, config, mu, max_iters, "servo_params.json" if out is None else out, plots_dir,
-                     report_html, torque_limit, no_current, verbose, as_json=as_json)
+                     report_html, torque_limit, no_current, no_velocity, verbose, as_json=as_json)
     if as_json:
         click.echo(json.dumps(strict_json(rep), indent=2))
 
 
 def _fit_servo(logs, per_joint, config, mu, max_iters, out, plots_dir, report_html, torque_limit, no_current,
-               verbose, *, as_json: bool) -> dict:
+               no_velocity, verbose, *, as_json: bool) -> dict:
     """`pengu sim fit --params servo`: the report (printed as text unless as_json)."""
     from pengu.files import distinct_paths, input_file, output_dir, output_file
     from pengu_sim.sysid.fit import fit_servo, require_sysid
@@ -203,7 +208,7 @@ def _fit_servo(logs, per_joint, config, mu, max_iters, out, plots_dir, report_ht
     loaded = [load_log(p) for p in logs]
     res = fit_servo(loaded, config=config, mu=mu, per_joint=per_joint, fixed_base=True,
                     max_iters=max_iters, verbose=verbose, use_current=not no_current,
-                    torque_limit=torque_limit)
+                    torque_limit=torque_limit, use_velocity=not no_velocity)
     res["params"].save(out)
     rep = {k: v for k, v in res.items() if k not in ("params", "_sysid")}
     rep["out"] = out
@@ -218,6 +223,8 @@ def _fit_servo(logs, per_joint, config, mu, max_iters, out, plots_dir, report_ht
         return rep
     click.echo(f"fit of {len(logs)} log(s): {res['residuals']} residuals, {res['rollouts']} rollouts, "
                f"{res['wall_s']:.1f} s; RMS residual {res['rms_residual']:.2f} (in reading resolutions)")
+    for inp in res["inputs"]:
+        click.echo(f"{inp['log']}: input {inp['command']}; residual {', '.join(inp['signals'])}")
     click.echo(f"{'parameter':<24} {'estimate':>12} {'95 % interval':>27} {'unit':<10}")
     for p in res["parameters"]:
         lo, hi = p["ci95"]

@@ -18,11 +18,22 @@ Residual, per telemetry frame in the torque-on window of each log, per joint:
   (one 4096-per-rev tick, 0.088°, over √12: 0.025° std);
 - present current, sim − log, divided by the XM430's current resolution
   (2.69 mA per unit, control table 126) over √12.
-(``use_current=False``, `--no-current`: positions only, for a robot whose
-current reading is not to be trusted as torque / 1.78 N·m/A.)
-Both residuals are in units of their reading's own resolution, so the
-variance estimate behind the intervals (residual sum of squares over n − p)
-weighs them by what each reading can resolve.
+- for a log recorded with the SYSID profile, present velocity (Present
+  Velocity), sim − log, divided by the XM430's velocity resolution (0.229 rpm,
+  0.024 rad/s per unit, control table 128) over √12: 0.0069 rad/s std.
+(``use_current=False``, `--no-current`: no currents, for a robot whose
+current reading is not to be trusted as torque / 1.78 N·m/A;
+``use_velocity=False``, `--no-velocity`: no velocities.)
+Every residual is in units of its reading's own resolution (quantisation
+std), so one position tick, one current unit and one velocity unit weigh
+alike, and the variance estimate behind the intervals (residual sum of
+squares over n − p) weighs each reading by what it can resolve.
+
+The command input is the logged goals: the telemetry frames' (after the
+firmware's limiter, on their whole-millisecond firmware time) or, with the
+SYSID profile, the goals as written to the servos on the tick clock
+(:mod:`pengu_sim.sysid.sysid_input`). The report names, per log, the command
+input and the signals used (``inputs``).
 
 A fit is **ill-conditioned** when the scaled Jacobian's condition number
 exceeds :data:`ILL_CONDITION` (the directions it cannot tell apart are
@@ -42,9 +53,15 @@ from pengu.constants import JOINTS
 from pengu_sim.sensors import RAD_PER_TICK
 from pengu_sim.sysid.servo import ALL_PER_JOINT, BOUNDS, PER_JOINT, UNITS, ServoParams
 
+from pengu.servo.xm430.generated import VELOCITY_UNIT_RPM  # noqa: E402  (0.229 rpm per unit)
 from pengu_sim.sysid.session import CURRENT_LSB_A  # noqa: E402  (2.69 mA per unit)
 POS_SIGMA_RAD = RAD_PER_TICK / math.sqrt(12.0)
 CURRENT_SIGMA_A = CURRENT_LSB_A / math.sqrt(12.0)
+VELOCITY_LSB_RAD_S = VELOCITY_UNIT_RPM * 2.0 * math.pi / 60.0
+VELOCITY_SIGMA_RAD_S = VELOCITY_LSB_RAD_S / math.sqrt(12.0)
+#: the command input named in the report
+COMMAND_TELEMETRY = "telemetry goals (after the limiter), firmware time_ms"
+COMMAND_SYSID = "goals as written to the servos (telemetry_sysid, after the limiter), tick clock tick_us"
 #: cond(J · diag(scale)) above which a fit is named ill-conditioned (cond(JᵀJ) 1e12,
 #: the threshold mujoco.sysid itself warns at).
 ILL_CONDITION = 1e6
@@ -101,7 +118,8 @@ def params_from_vector(names, x, nominal: ServoParams) -> ServoParams:
 
 def fit_servo(logs, *, config: str = "C6", mu: float = 0.1, per_joint: bool = False,
               fixed_base: bool = True, max_iters: int = 50, nthread: int = 1, start: ServoParams | None = None,
-              verbose: bool = False, use_current: bool = True, torque_limit: bool = False):
+              verbose: bool = False, use_current: bool = True, torque_limit: bool = False,
+              use_velocity: bool = True):
     """Fit the servo parameters to the logs (RobotLog objects). Returns a result dict."""
     sysid = require_sysid()
     from pengu_sim.sysid.openloop import OpenLoop
@@ -113,11 +131,19 @@ def fit_servo(logs, *, config: str = "C6", mu: float = 0.1, per_joint: bool = Fa
     loops = []
     from pengu.constants import CONTROL_RATE_HZ
 
+    from pengu_sim.sysid.sysid_input import sysid_input
+
+    inputs = []
     for lg in logs:
         lg.check_control_rate(CONTROL_RATE_HZ)
         w = lg.torque_window()
         lg.check_excitation(w)
-        loops.append((lg, w, OpenLoop(base, lg, w)))
+        inp = sysid_input(lg, w)
+        vel = inp.vel_rad_s[1:] if (inp is not None and use_velocity) else None
+        loops.append((lg, w, OpenLoop(base, lg, w, inputs=inp), vel))
+        inputs.append({"log": str(lg.path), "command": COMMAND_TELEMETRY if inp is None else COMMAND_SYSID,
+                       "signals": ["present position"] + (["present current"] if use_current else [])
+                       + (["present velocity"] if vel is not None else [])})
     names = parameter_names(per_joint, torque_limit)
     pdict = sysid.ParameterDict()
     for name in names:
@@ -138,14 +164,16 @@ def fit_servo(logs, *, config: str = "C6", mu: float = 0.1, per_joint: bool = Fa
         xs = np.atleast_2d(np.asarray(x, float).T).T if np.ndim(x) > 1 else np.asarray(x, float)[:, None]
         cands = [params_from_vector(names, xs[:, i], nominal) for i in range(xs.shape[1])]
         out = [[] for _ in cands]
-        for lg, w, ol in loops:
-            pos, cur = ol.simulate(cands, nthread=nthread)
+        for lg, w, ol, meas_v in loops:
+            pos, cur, vel = ol.simulate(cands, nthread=nthread)
             meas_p = lg.pos_rad[w][1:]
             meas_c = lg.current_a[w][1:]
             for i in range(len(cands)):
                 out[i].append(((pos[i] - meas_p) / POS_SIGMA_RAD).ravel())
                 if use_current:
                     out[i].append(((cur[i] - meas_c) / CURRENT_SIGMA_A).ravel())
+                if meas_v is not None:
+                    out[i].append(((vel[i] - meas_v) / VELOCITY_SIGMA_RAD_S).ravel())
         evals[0] += len(cands)
         res = [np.concatenate(o) for o in out]
         if xs.shape[1] == 1:
@@ -172,10 +200,9 @@ def fit_servo(logs, *, config: str = "C6", mu: float = 0.1, per_joint: bool = Fa
     R = residual_fn(X, opt)[0][0]
     J = (R - r[:, None]) / h[None, :]
     _, half_iid = sysid.calculate_intervals([r], J, alpha=0.05)
-    shapes = [(ol.read_idx.size, 5) for _, _, ol in loops]
-    signals = 2 if use_current else 1
-    rho = residual_autocorrelation(r, shapes, signals)
-    sigma = hac_covariance(r, J, shapes, signals)
+    shapes = [(ol.read_idx.size, 5, len(inp["signals"])) for (_, _, ol, _), inp in zip(loops, inputs)]
+    rho = residual_autocorrelation(r, shapes)
+    sigma = hac_covariance(r, J, shapes)
     from scipy import stats
 
     tq = float(stats.t.ppf(0.975, r.size - J.shape[1]))
@@ -205,7 +232,11 @@ def fit_servo(logs, *, config: str = "C6", mu: float = 0.1, per_joint: bool = Fa
            "optimizer_status": int(getattr(result, "status", 0) or 0),
            "optimizer_message": str(getattr(result, "message", "")), "wall_s": time.perf_counter() - t_wall,
            "logs": [str(lg.path) for lg in logs], "per_joint": per_joint, "config": config, "mu": mu,
-           "fixed_base": fixed_base, "signals": ["present position"] + (["present current"] if use_current else [])}
+           "fixed_base": fixed_base,
+           "signals": [n for n in ("present position", "present current", "present velocity")
+                       if any(n in inp["signals"] for inp in inputs)],
+           "inputs": inputs, "residual_sigma": {"pos_rad": POS_SIGMA_RAD, "current_a": CURRENT_SIGMA_A,
+                                                "vel_rad_s": VELOCITY_SIGMA_RAD_S}}
     fitted.meta = {"identified_by": "pengu sim fit --params servo", "fit": {
         "logs": res["logs"], "config": config, "mu": mu, "fixed_base": fixed_base, "per_joint": per_joint,
         "condition_number": cond, "ill_conditioned": res["ill_conditioned"],
@@ -269,9 +300,9 @@ def hac_covariance(r: np.ndarray, J: np.ndarray, shapes, signals: int = 2,
     p = J.shape[1]
     S = np.zeros((p, p))
     pos = 0
-    for frames, joints in shapes:
+    for frames, joints, nsig in _with_signals(shapes, signals):
         g = np.zeros((frames, p))
-        for _sig in range(signals):
+        for _sig in range(nsig):
             n = frames * joints
             rr = r[pos:pos + n].reshape(frames, joints)
             JJ = J[pos:pos + n].reshape(frames, joints, p)
@@ -296,13 +327,14 @@ def residual_autocorrelation(r: np.ndarray, shapes, signals: int = 2) -> float:
     """Lag-1 autocorrelation of the residuals along time, pooled over every signal.
 
     r: the residual vector as the fit builds it (per log: positions (frames, 5),
-    then currents (frames, 5), each raveled); reported as a diagnostic of how
+    then currents, then velocities, each (frames, 5) raveled, those the log has:
+    ``shapes`` (frames, joints[, signals])); reported as a diagnostic of how
     far the residuals are from independent (the intervals use hac_covariance).
     """
     num = den = 0.0
     pos = 0
-    for frames, joints in shapes:
-        for _sig in range(signals):
+    for frames, joints, nsig in _with_signals(shapes, signals):
+        for _sig in range(nsig):
             block = r[pos:pos + frames * joints].reshape(frames, joints)
             pos += frames * joints
             b = block - block.mean(axis=0)
@@ -310,3 +342,8 @@ def residual_autocorrelation(r: np.ndarray, shapes, signals: int = 2) -> float:
             den += float(np.sum(b * b))
     rho = num / den if den > 0 else 0.0
     return float(min(max(rho, 0.0), 0.99))
+
+
+def _with_signals(shapes, signals: int):
+    """Each log's (frames, joints, signals): a shape of two gives ``signals`` signals."""
+    return [tuple(sh) if len(sh) == 3 else (sh[0], sh[1], signals) for sh in shapes]

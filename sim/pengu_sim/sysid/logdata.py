@@ -8,9 +8,12 @@ host's TX records):
   present position and current, the IMU quaternion;
 - the host's frames (TX records) with their host times, for replay.
 
-Present velocity is not in the telemetry frame: velocities are central
-differences of the present position on firmware time, for the log and the
-simulation alike.
+Present velocity is not in the telemetry frame: replay's velocities are
+central differences of the present position on firmware time, for the log
+and the simulation alike. A log recorded with the SYSID profile also carries,
+per frame, its ``telemetry_sysid`` frame (:attr:`RobotLog.sysid`: the tick
+count, the board's microsecond clock, the goals as written to the servos and
+Present Velocity), which the servo fit reads (:mod:`pengu_sim.sysid.sysid_input`).
 
 Refusals, one line each (:class:`pengu.errors.LogFormatError`): a log cut off
 (a partial record at its end), a log with frames missing (a telemetry seq
@@ -51,6 +54,9 @@ class RobotLog:
     host_offset_s: float = 0.0    # host clock - firmware clock (smallest over the telemetry frames)
     period_s: float = 0.01
     meta: dict = field(default_factory=dict)
+    #: the SYSID profile's columns (pengu.telemetry.export.sysid_columns: tick, tick_us,
+    #: servo_goal_<joint>_rad, vel_<joint>_rad_s, ...), None for a log without them
+    sysid: dict | None = None
 
     @property
     def n(self) -> int:
@@ -121,4 +127,13 @@ def load_log(path) -> RobotLog:
     return RobotLog(path=path, fw_t_s=t, state=cols["state"], goal_rad=stack("goal_{}_rad"),
                     pos_rad=stack("pos_{}_rad"), current_a=stack("current_{}_a"),
                     imu_roll_rad=cols["imu_roll_rad"], imu_pitch_rad=cols["imu_pitch_rad"], tx=tx,
-                    host_offset_s=offset, period_s=period, meta=meta)
+                    host_offset_s=offset, period_s=period, meta=meta, sysid=_sysid_columns(cols))
+
+
+def _sysid_columns(cols: dict) -> dict | None:
+    from pengu.telemetry.export import sysid_columns
+
+    names = sysid_columns()
+    if not all(c in cols for c in names):
+        return None
+    return {c: cols[c] for c in names}

@@ -8,6 +8,10 @@ the goal of the tick at firmware time t_k is held from t_k, seen by the servo
 ``delay_s`` later (:func:`~pengu_sim.sysid.servo.delayed_controls`); the reading
 in the frame of tick t_k is the state the last 1 ms physics step before t_k
 started from, as ``mj_step`` computes sensors (``SimRobot.read_sensors``).
+
+Inputs: the telemetry frames' goals on their firmware time (``time_ms``), or,
+for a log with the SYSID profile, the goals as written to the servos on the
+tick clock (:class:`~pengu_sim.sysid.sysid_input.SysidInput`).
 """
 from __future__ import annotations
 
@@ -20,14 +24,14 @@ from pengu_sim.sysid.servo import ServoParams, delayed_controls
 class OpenLoop:
     """Rollouts of one log window for many candidate servo parameter sets."""
 
-    def __init__(self, base_model, log, window: slice):
+    def __init__(self, base_model, log, window: slice, inputs=None):
         import mujoco
 
         self.mujoco = mujoco
         self.base = base_model
         self.lay = SensorLayout(base_model)
-        self.t = log.fw_t_s[window]
-        self.goals = log.goal_rad[window]
+        self.t = log.fw_t_s[window] if inputs is None else inputs.t_s
+        self.goals = log.goal_rad[window] if inputs is None else inputs.goal_rad
         self.pos0 = log.pos_rad[window][0]
         self.dt = float(base_model.opt.timestep)
         self.t_start = float(self.t[0])
@@ -43,7 +47,7 @@ class OpenLoop:
         return delayed_controls(self.goal_t, self.goal_v, self.step_t, delay_s, self.dt)
 
     def simulate(self, params_list: list[ServoParams], nthread: int = 1):
-        """(pos (m, n-1, 5), current (m, n-1, 5)) at frames 1.. of the window, one per candidate."""
+        """(pos, current, velocity), each (m, n-1, 5), at frames 1.. of the window, one per candidate."""
         from mujoco import rollout
 
         from pengu_sim.sysid.session import settle_pose
@@ -67,7 +71,7 @@ class OpenLoop:
         sd = sd[:, self.read_idx, :]
         pos = sd[:, :, self.lay.pos]
         cur = sd[:, :, self.lay.frc] / TORQUE_CONSTANT_NM_A
-        return pos, cur
+        return pos, cur, sd[:, :, self.lay.vel]
 
 
 def _copy_model(model):
