@@ -10,9 +10,16 @@ they reached the robot. That tick is the host send time minus the host–robot
 clock offset, estimated as the smallest (host receive time − firmware time)
 over the telemetry frames (the USB latency of the fastest frame, ~1 ms, is
 folded into it), rounded to the first control tick at or after it, less a
-2 ms allowance for that latency. The firmware's own clock starts at the
-log's first firmware time, so the simulated frames carry the same times as
-the logged ones and are compared frame by frame.
+2 ms allowance for that latency. The firmware boots at :func:`boot_time_s`,
+a tick of the log's own clock at or before the first host frame, and counts
+its time from there (the core's ``time_ms`` is time since its boot), so the
+simulated frames are dated back onto the log's clock by that boot time and
+compared frame by frame, whether the log was recorded from the robot's boot
+or from a robot (or `pengu sim serve`) that had been running for a while.
+
+A log recorded under another protocol schema (its header's ``schema_hash`` /
+``protocol_version``) is refused in one line (:func:`check_protocol`): its host
+frames are that schema's, which this firmware drops after their hello.
 
 What is reported (per joint): RMS position and velocity error (velocity by
 central differences on firmware time, for both: the telemetry frame has no
@@ -56,25 +63,79 @@ def simulate_log(log: RobotLog, params=None, *, config: str = "C6", mu: float = 
 
     if not log.tx:
         raise LogFormatError(f"{log.path}: no host frames (TX records) in the log: nothing to replay")
+    check_protocol(log)
     if log.state[0] not in ("IDLE",):
         raise LogFormatError(f"{log.path}: the log starts in state {log.state[0]}; replay starts the firmware "
                              f"from boot (IDLE), so it needs a log recorded from IDLE")
     period = log.period_s
     sched = tx_schedule(log)
-    t0 = math.floor(min(log.fw_t_s[0], min(t for t, _ in sched)) / period) * period
-    t0 = max(t0, 0.0)
+    t0 = boot_time_s(log, min(t for t, _ in sched))
     duration = log.fw_t_s[-1] - t0 + period
     plant = ServoPlant(params, config=config, mu=mu, fixed_base=fixed_base, seed=seed,
                        initial_pos_rad=log.pos_rad[0], record_poses=record_poses)
     plant.fw_t0_s = t0          # firmware time of plant time 0
     rx, _ = run_session(plant, sched, duration, t0_s=t0)
+    boot_ms = int(round(t0 * 1000))
     frames = {}
     for _t, body in rx:
         if body[0] != g.Telemetry.ID:
             continue
         m = codec.decode(body[0], body[3:])
-        frames[int(m.time_ms)] = m
+        frames[int(m.time_ms) + boot_ms] = m    # the replay's time since boot, on the log's clock
     return frames, plant
+
+
+def boot_time_s(log: RobotLog, first_arrival_s: float) -> float:
+    """Firmware time of the log's clock at which the replay boots the firmware.
+
+    The core counts ``time_ms`` from its boot (0 at its first tick) and sends
+    telemetry after the ticks that bring its tick count to a multiple of the
+    telemetry divider, so a replay booted at t0 sends frames at t0 + (m·div − 1)
+    control periods. It boots on the log's own grid: one control period after the
+    log's first frame less whole telemetry periods (whole milliseconds, as the log
+    dates frames), at or before the first host frame's arrival, and never before
+    time 0 (a log from the robot's boot boots at 0).
+    """
+    from pengu.constants import CONTROL_RATE_HZ
+
+    ctrl_ms = int(round(1000 / CONTROL_RATE_HZ))
+    period_ms = max(ctrl_ms, int(round(log.period_s * 1000)))
+    first_ms = int(round(log.fw_t_s[0] * 1000))
+    grid_ms = first_ms + ctrl_ms
+    back = max(0, math.ceil((grid_ms - first_arrival_s * 1000) / period_ms - 1e-6))
+    t0_ms = grid_ms - back * period_ms
+    if t0_ms < 0:
+        t0_ms = grid_ms % period_ms
+    return t0_ms / 1000.0
+
+
+def check_protocol(log: RobotLog) -> None:
+    """One line unless the log was recorded under this checkout's protocol schema."""
+    from pengu.protocol import codec
+    from pengu.protocol import generated as g
+
+    header = log.meta.get("header", {}) if isinstance(log.meta, dict) else {}
+    raw_hash, version = header.get("schema_hash"), header.get("protocol_version")
+    if raw_hash is None and version is None:
+        # a header that does not say: the host's hello in the log does (its frozen prefix)
+        hello = next((b for _, b in log.tx if len(b) >= 9 and b[0] == g.Hello.ID), None)
+        if hello is None:
+            return
+        version, log_hash = codec.read_handshake_prefix(hello[3:])
+    else:
+        try:
+            log_hash = int(str(raw_hash), 16) if raw_hash is not None else None
+        except ValueError:
+            raise LogFormatError(f"{log.path}: header schema_hash {raw_hash!r} is not a hexadecimal "
+                                 f"schema hash") from None
+    if log_hash in (None, codec.SCHEMA_HASH) and version in (None, codec.PROTOCOL_VERSION):
+        return
+    theirs = f"protocol v{version if version is not None else '?'} (schema hash " \
+             f"{'?' if log_hash is None else f'0x{log_hash:08X}'})"
+    raise LogFormatError(
+        f"{log.path}: recorded under {theirs}; this firmware speaks protocol v{codec.PROTOCOL_VERSION} (schema hash "
+        f"0x{codec.SCHEMA_HASH:08X}) and would drop the log's host frames: replay it with the pengu version it was "
+        f"recorded with, or record it again with this one")
 
 
 def _lag_s(t, goal, pos) -> float:
