@@ -104,7 +104,7 @@ def test_fit_recovers_the_perturbation(logs, tmp_path):
     from pengu_sim.sysid.fit import COMMAND_TELEMETRY
 
     assert rep["inputs"] == [{"log": str(logs["perturbed"]), "command": COMMAND_TELEMETRY,
-                              "signals": ["present position", "present current"]}]
+                              "signals": ["present position", "present current"], "stale_readings_left_out": 0}]
     for row in rep["parameters"]:
         true, est, half = truth[row["name"]], row["estimate"], row["ci95_half"]
         lo, hi = row["ci95"]

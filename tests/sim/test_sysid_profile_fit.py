@@ -41,7 +41,8 @@ def test_fit_of_a_sysid_log_adds_velocity_and_drives_the_model_with_the_written_
     assert res.returncode == 0, res.stderr
     with_vel = json.loads(res.stdout)
     signals = ["present position", "present current", "present velocity"]
-    assert with_vel["inputs"] == [{"log": "p.plog", "command": COMMAND_SYSID, "signals": signals}]
+    assert with_vel["inputs"] == [{"log": "p.plog", "command": COMMAND_SYSID, "signals": signals,
+                                   "stale_readings_left_out": 0}]
     assert with_vel["signals"] == signals
     t = ServoParams.from_model(build_servo_model()).perturbed(0.8, 1.3, 2.0, 0.0, 0.008)
     truth = {"kp": t.kp[0], "damping": t.damping[0], "armature": t.armature[0], "frictionloss": 0.0,
@@ -55,6 +56,17 @@ def test_fit_of_a_sysid_log_adds_velocity_and_drives_the_model_with_the_written_
     no_vel = fit_servo([lg], use_velocity=False)
     assert no_vel["signals"] == signals[:2] and no_vel["residuals"] == 2 * 5 * frames
     _check_known_answer(no_vel["parameters"], truth)
+    # a servo that did not answer (ok_mask bit clear) repeats a reading: it is left out, not fitted
+    w = lg.torque_window()
+    ok = lg.sysid["ok_mask"]
+    ok[w.start + 100:w.start + 160] &= ~0b01000                  # leg_l silent for 0.6 s
+    lg.pos_rad[w.start + 100:w.start + 160, 3] = lg.pos_rad[w.start + 99, 3]
+    lg.sysid["vel_leg_l_rad_s"][w.start + 100:w.start + 160] = lg.sysid["vel_leg_l_rad_s"][w.start + 99]
+    stale = fit_servo([lg])
+    assert stale["inputs"][0]["stale_readings_left_out"] == 60
+    _check_known_answer(stale["parameters"], truth)
+    for a, b in zip(stale["parameters"], with_vel["parameters"]):  # fitted, they would widen ~100x
+        assert a["ci95_half"] < 1.5 * b["ci95_half"], (a, b)
     print("\n95 % half-widths, with / without Present Velocity in the residual:")
     for a, b in zip(with_vel["parameters"], no_vel["parameters"]):
         print(f"  {a['name']:<13} {a['ci95_half']:.3g} / {b['ci95_half']:.3g} {a['unit']}  "

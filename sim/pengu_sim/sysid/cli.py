@@ -224,7 +224,9 @@ def _fit_servo(logs, per_joint, config, mu, max_iters, out, plots_dir, report_ht
     click.echo(f"fit of {len(logs)} log(s): {res['residuals']} residuals, {res['rollouts']} rollouts, "
                f"{res['wall_s']:.1f} s; RMS residual {res['rms_residual']:.2f} (in reading resolutions)")
     for inp in res["inputs"]:
-        click.echo(f"{inp['log']}: input {inp['command']}; residual {', '.join(inp['signals'])}")
+        stale = inp["stale_readings_left_out"]
+        click.echo(f"{inp['log']}: input {inp['command']}; residual {', '.join(inp['signals'])}"
+                   + (f" ({stale} stale readings left out: ok_mask)" if stale else ""))
     click.echo(f"{'parameter':<24} {'estimate':>12} {'95 % interval':>27} {'unit':<10}")
     for p in res["parameters"]:
         lo, hi = p["ci95"]

@@ -140,10 +140,13 @@ def fit_servo(logs, *, config: str = "C6", mu: float = 0.1, per_joint: bool = Fa
         lg.check_excitation(w)
         inp = sysid_input(lg, w)
         vel = inp.vel_rad_s[1:] if (inp is not None and use_velocity) else None
-        loops.append((lg, w, OpenLoop(base, lg, w, inputs=inp), vel))
+        # a servo that did not answer repeats its last reading: those readings weigh nothing
+        fresh = None if inp is None or inp.fresh[1:].all() else inp.fresh[1:].astype(float)
+        loops.append((lg, w, OpenLoop(base, lg, w, inputs=inp), vel, fresh))
         inputs.append({"log": str(lg.path), "command": COMMAND_TELEMETRY if inp is None else COMMAND_SYSID,
                        "signals": ["present position"] + (["present current"] if use_current else [])
-                       + (["present velocity"] if vel is not None else [])})
+                       + (["present velocity"] if vel is not None else []),
+                       "stale_readings_left_out": 0 if fresh is None else int((fresh == 0).sum())})
     names = parameter_names(per_joint, torque_limit)
     pdict = sysid.ParameterDict()
     for name in names:
@@ -164,16 +167,17 @@ def fit_servo(logs, *, config: str = "C6", mu: float = 0.1, per_joint: bool = Fa
         xs = np.atleast_2d(np.asarray(x, float).T).T if np.ndim(x) > 1 else np.asarray(x, float)[:, None]
         cands = [params_from_vector(names, xs[:, i], nominal) for i in range(xs.shape[1])]
         out = [[] for _ in cands]
-        for lg, w, ol, meas_v in loops:
+        for lg, w, ol, meas_v, fresh in loops:
             pos, cur, vel = ol.simulate(cands, nthread=nthread)
             meas_p = lg.pos_rad[w][1:]
             meas_c = lg.current_a[w][1:]
+            keep = 1.0 if fresh is None else fresh
             for i in range(len(cands)):
-                out[i].append(((pos[i] - meas_p) / POS_SIGMA_RAD).ravel())
+                out[i].append((keep * (pos[i] - meas_p) / POS_SIGMA_RAD).ravel())
                 if use_current:
-                    out[i].append(((cur[i] - meas_c) / CURRENT_SIGMA_A).ravel())
+                    out[i].append((keep * (cur[i] - meas_c) / CURRENT_SIGMA_A).ravel())
                 if meas_v is not None:
-                    out[i].append(((vel[i] - meas_v) / VELOCITY_SIGMA_RAD_S).ravel())
+                    out[i].append((keep * (vel[i] - meas_v) / VELOCITY_SIGMA_RAD_S).ravel())
         evals[0] += len(cands)
         res = [np.concatenate(o) for o in out]
         if xs.shape[1] == 1:
@@ -200,7 +204,7 @@ def fit_servo(logs, *, config: str = "C6", mu: float = 0.1, per_joint: bool = Fa
     R = residual_fn(X, opt)[0][0]
     J = (R - r[:, None]) / h[None, :]
     _, half_iid = sysid.calculate_intervals([r], J, alpha=0.05)
-    shapes = [(ol.read_idx.size, 5, len(inp["signals"])) for (_, _, ol, _), inp in zip(loops, inputs)]
+    shapes = [(ol.read_idx.size, 5, len(inp["signals"])) for (_, _, ol, _, _), inp in zip(loops, inputs)]
     rho = residual_autocorrelation(r, shapes)
     sigma = hac_covariance(r, J, shapes)
     from scipy import stats

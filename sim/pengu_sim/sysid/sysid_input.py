@@ -17,6 +17,9 @@ telemetry frame, same tick).
   telemetry's whole milliseconds.
 - **Present Velocity** (``vel_rad_s``, joint side, the XM430's 0.229 rpm units):
   a third measured signal.
+- **Which readings are fresh** (``ok_mask``): a servo that did not answer a
+  tick repeats its last reading, so that joint's readings of that frame are
+  left out of the residual (:attr:`SysidInput.fresh`).
 
 A window whose frames lack their sysid frame, or whose tick count skips, is
 refused in one line (a fit drives the model with every tick's goal).
@@ -41,6 +44,7 @@ class SysidInput:
     t_s: np.ndarray          # tick clock of each frame of the window [s], on the firmware time axis
     goal_rad: np.ndarray     # (n, 5) the goals as written, joint side
     vel_rad_s: np.ndarray    # (n, 5) Present Velocity, joint side
+    fresh: np.ndarray        # (n, 5) bool: the joint's servo answered that tick (ok_mask)
     direction: np.ndarray    # (5,) the calibration read off the log: servo = zero + direction * joint
     zero_rad: np.ndarray     # (5,)
 
@@ -69,7 +73,9 @@ def sysid_input(log, window: slice) -> SysidInput | None:
     t = float(log.fw_t_s[window][0]) + elapsed_us * 1e-6
     goals, direction, zero = joint_side_goals(log, window)
     vel = np.stack([np.asarray(s[f"vel_{j}_rad_s"][window], float) for j in JOINTS], axis=1)
-    return SysidInput(t_s=t, goal_rad=goals, vel_rad_s=vel, direction=direction, zero_rad=zero)
+    ok = np.asarray(s["ok_mask"][window], np.int64)
+    fresh = ((ok[:, None] >> np.arange(len(JOINTS))[None, :]) & 1).astype(bool)
+    return SysidInput(t_s=t, goal_rad=goals, vel_rad_s=vel, fresh=fresh, direction=direction, zero_rad=zero)
 
 
 def joint_side_goals(log, window: slice):
