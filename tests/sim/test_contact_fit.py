@@ -143,14 +143,17 @@ def test_contact_params_parse_and_set_the_model():
 
     assert contact.parse_contact_params("mu") == ()
     assert contact.parse_contact_params("torsional, MU,timeconst") == ("timeconst", "torsional")
-    with pytest.raises(InvalidValue, match="'mu,solimp': a comma-separated list of mu, timeconst, dampratio, torsional"):
-        contact.parse_contact_params("mu,solimp")
+    assert contact.parse_contact_params("solimp,dampratio") == ("dampratio", "solimp")
+    with pytest.raises(InvalidValue, match="'mu,rigidity': a comma-separated list of mu, timeconst, dampratio, "
+                                           "torsional, solimp"):
+        contact.parse_contact_params("mu,rigidity")
     with pytest.raises(InvalidValue, match="a comma-separated list"):
         contact.parse_contact_params("mu,,")
     for param, value, check in (
             ("timeconst", 0.012, lambda m, i: m.pair_solref[i][0] == 0.012),
             ("dampratio", 0.8, lambda m, i: m.pair_solref[i][1] == 0.8),
-            ("torsional", 0.02, lambda m, i: m.pair_friction[i][2] == pytest.approx(0.02 * 0.15))):
+            ("torsional", 0.02, lambda m, i: m.pair_friction[i][2] == pytest.approx(0.02 * 0.15)),
+            ("solimp", 0.004, lambda m, i: m.pair_solimp[i][2] == 0.004)):
         model = build_rollout_model("C4", 0.15, **contact.contact_model_kwargs(0.15, param, value))
         default = build_rollout_model("C4", 0.15)
         for name in ("foot_l_floor", "foot_r_floor"):
@@ -184,8 +187,8 @@ def test_cli_prints_each_profile_and_its_verdict(tmp_path, trials, monkeypatch):
     assert "timeconst (foot-floor solref time constant) at mu 0.1500: NOT DETERMINED over [0.005, 0.1] s" \
         in res.output and "within the 95 % level also at 0.1" in res.output
     assert sorted(json.loads(out.read_text())["profiles"]) == ["dampratio", "timeconst"]
-    res = CliRunner().invoke(main, ["sim", "fit", "--params", "contact", trials[0], "--contact-params", "solimp"])
-    assert res.exit_code == 2 and "--contact-params 'solimp'" in res.output
+    res = CliRunner().invoke(main, ["sim", "fit", "--params", "contact", trials[0], "--contact-params", "stiff"])
+    assert res.exit_code == 2 and "--contact-params 'stiff'" in res.output
 
 
 def test_known_answer_damping_ratio_profile(tmp_path):
@@ -209,3 +212,36 @@ def test_known_answer_damping_ratio_profile(tmp_path):
     assert res["determined"] and not res["also_within_95"], res
     assert lo <= 1.1 * truth and hi >= 0.9 * truth, res          # the truth, within 10 % of the interval
     assert hi < res["model_value"] and res["chi2_model_value"] > res["chi2_min"] + contact.CHI2_95, res
+
+
+def test_a_contact_file_is_a_model_variant(tmp_path):
+    """`--variant contact_params.json` sets what the profiles determined, keeps the rest, and names μ."""
+    import mujoco
+
+    from pengu_sim.model import build_spec
+    from pengu_sim.model.variants import get_variant
+
+    fit = {"kind": contact.FILE_KIND, "mu": 0.15, "profiles": {
+        "dampratio": {"determined": True, "best": 0.84},
+        "timeconst": {"determined": False, "best": 0.0368},
+        "solimp": {"determined": True, "best": 0.003}}}
+    path = tmp_path / "contact_params.json"
+    path.write_text(json.dumps(fit))
+    v = get_variant(str(path))
+    assert v.name.startswith(f"{path}@") and v.contact_dampratio == 0.84 and v.contact_solimp_width_m == 0.003
+    assert v.contact_timeconst_s == 0.03 and v.torsional_patch_m is None        # not determined / not profiled
+    assert "timeconst not determined" in v.description and "mu 0.15 is the sweep's --mu" in v.description
+    m = build_spec("C4", 0.1, variant=v).compile()
+    i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_PAIR, "foot_l_floor")
+    assert list(m.pair_solref[i]) == [0.03, 0.84] and m.pair_solimp[i][2] == 0.003
+    assert get_variant(v.name) == v                                          # a worker's PATH@SHA
+    fit["profiles"]["dampratio"]["best"] = -1.0
+    path.write_text(json.dumps(fit))
+    with pytest.raises(InvalidValue, match="has changed since"):
+        get_variant(v.name)
+    with pytest.raises(InvalidValue, match="profile 'dampratio': best -1.0 must be a positive number"):
+        get_variant(str(path))
+    fit["profiles"] = {"hardness": {"determined": True, "best": 1.0}}
+    path.write_text(json.dumps(fit))
+    with pytest.raises(InvalidValue, match="profile 'hardness': one of timeconst, dampratio, torsional, solimp"):
+        get_variant(str(path))

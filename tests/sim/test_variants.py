@@ -264,5 +264,5 @@ def test_a_fit_parameter_file_is_a_variant_named_by_its_content(tmp_path):
     fitted.perturbed(delay_s=0.008).save(path)
     with pytest.raises(InvalidValue, match="delay_s 0.008"):
         servo_file_variant(str(path))
-    with pytest.raises(InvalidValue, match="no such servo parameter file"):
+    with pytest.raises(InvalidValue, match="no such parameter file"):
         get_variant(str(tmp_path / "missing.json"))

@@ -93,7 +93,12 @@ def build_spec(config: "str | Config", mu: float, *, torsional_m: float | None =
         raise InvalidValue(f"mu {mu} outside (0, 2]")
     spec = mujoco.MjSpec.from_file(str(SCENE_XML))
     apply_variant(spec, var)
-    spin = torsional_friction_m(mu) if torsional_m is None else torsional_m
+    if torsional_m is not None:
+        spin = torsional_m
+    elif var.torsional_patch_m is not None:
+        spin = var.torsional_patch_m * mu
+    else:
+        spin = torsional_friction_m(mu)
     for name in FOOT_PAIRS:
         pair = spec.pair(name)
         pair.friction = [mu, mu, spin, ROLLING_FRICTION_M, ROLLING_FRICTION_M]

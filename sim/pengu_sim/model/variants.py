@@ -65,6 +65,8 @@ class Variant:
     foot_semi_axes_m: tuple = ELLIPSOID_FOOT_SEMI_AXES_M   # ellipsoid feet: fore-aft, lateral, vertical
     foot_inward_m: float = 0.0                 # ellipsoid feet: centre this far inward of the hip's vertical
     friction_solref: tuple | None = None       # pair solreffriction (time constant s, damping ratio); elliptic only
+    torsional_patch_m: float | None = None     # spin friction = this × μ (None: the model's TORSIONAL_PATCH_M)
+    contact_solimp_width_m: float | None = None   # foot-floor solimp width (None: MuJoCo's 0.001 m)
     #: identified servos (a `pengu sim fit` parameter file): per joint in JOINTS order, the tuple
     #: (kp N·m/rad, damping N·m·s/rad, armature kg·m², frictionloss N·m, torque limit N·m); None = the XML's
     servo_table: tuple | None = None
@@ -87,6 +89,10 @@ class Variant:
                                f"[-{MAX_FOOT_INWARD_M}, {MAX_FOOT_INWARD_M}] m")
         if self.feet == "soles" and (axes != ELLIPSOID_FOOT_SEMI_AXES_M or self.foot_inward_m):
             raise InvalidValue(f"variant {self.name}: foot_semi_axes_m and foot_inward_m apply to feet='ellipsoids'")
+        for name in ("torsional_patch_m", "contact_solimp_width_m"):
+            v = getattr(self, name)
+            if v is not None and not (math.isfinite(v) and 0.0 < v <= 0.1):
+                raise InvalidValue(f"variant {self.name}: {name} {v}: a length in (0, 0.1] m")
         if self.servo_table is not None:
             rows = tuple(tuple(r) for r in self.servo_table)
             if len(rows) != len(SERVO_JOINTS) or any(len(r) != 5 or not all(math.isfinite(x) and x >= 0 for x in r)
@@ -181,7 +187,7 @@ def get_variant(variant: "str | Variant | None") -> Variant:
     if text.lower().endswith(".json") or FILE_HASH_SEP in text:
         return servo_file_variant(text)
     raise InvalidValue(f"unknown model variant {variant!r}; one of {', '.join(VARIANTS)}, "
-                       "or a servo parameter file of `pengu sim fit` (FILE.json)")
+                       "or a servo or contact parameter file of `pengu sim fit` (FILE.json)")
 
 
 #: a file variant's name is "PATH@SHA": the file's content hash is part of the name, so the rows, the
@@ -190,8 +196,9 @@ FILE_HASH_SEP = "@"
 
 
 def servo_file_variant(ref: str) -> Variant:
-    """The variant of a `pengu sim fit` servo parameter file: the identified kp, damping, armature,
-    frictionloss and torque limit per joint replace the XML's (docs/sim-to-real.md).
+    """The variant of a `pengu sim fit` parameter file. A servo file: the identified kp, damping,
+    armature, frictionloss and torque limit per joint replace the XML's (docs/sim-to-real.md). A
+    contact file (pengu_sim.model.contact_params): the contact parameters its profiles determined.
 
     ref: "PATH" or "PATH@SHA" (the name this returns; a worker or a resumed sweep passes it back, and
     the file must still hash to SHA). The command delay is not a model field: the rollouts of the
@@ -205,14 +212,20 @@ def servo_file_variant(ref: str) -> Variant:
 
     path_text, _, want = ref.partition(FILE_HASH_SEP)
     if not Path(path_text).is_file():
-        raise InvalidValue(f"--variant {ref}: no such servo parameter file {path_text!r} "
+        raise InvalidValue(f"--variant {ref}: no such parameter file {path_text!r} "
                            f"(or an unknown variant name; the names: {', '.join(VARIANTS)})")
-    input_file("--variant", path_text, "servo parameter file")
-    text = read_text_file("--variant", path_text, "servo parameter")      # read once: hashed and parsed
+    input_file("--variant", path_text, "parameter file")
+    text = read_text_file("--variant", path_text, "parameter")      # read once: hashed and parsed
     sha = hashlib.sha256(text.encode("utf-8")).hexdigest()[:12]
     if want and want != sha:
         raise InvalidValue(f"--variant {ref}: {path_text} has changed since (its content hash is now {sha}); "
                            "rows of the old and the new numbers are never mixed")
+    from pengu_sim.model import contact_params
+
+    if contact_params.is_contact_file(text):
+        fields, said = contact_params.variant_fields(text, f"--variant {path_text}")
+        return Variant(f"{path_text}{FILE_HASH_SEP}{sha}",
+                       f"contact identified in {path_text} (sha256 {sha}): {said}", **fields)
     params = ServoParams.from_json(text, f"--variant {path_text}")
     if params.delay_s > 0.0:
         raise InvalidValue(f"--variant {ref}: delay_s {params.delay_s:g} s: the runner applies no command delay "
@@ -267,6 +280,11 @@ def apply_variant(spec, variant: Variant) -> None:
     if variant.friction_solref is not None:
         for name in FOOT_PAIRS:
             spec.pair(name).solreffriction = list(variant.friction_solref)
+    if variant.contact_solimp_width_m is not None:
+        for name in FOOT_PAIRS:
+            imp = list(spec.pair(name).solimp)
+            imp[2] = variant.contact_solimp_width_m
+            spec.pair(name).solimp = imp
     if variant.feet == "ellipsoids":
         _ellipsoid_feet(spec, variant)
     if variant.sole_lateral_shift_m:

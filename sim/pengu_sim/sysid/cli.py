@@ -109,7 +109,7 @@ def replay(log: str, fixed_base: bool, params_file: str | None, config: str, mu:
 @click.option("--seeds", type=click.IntRange(2, 20), default=2, show_default=True,
               help="--params contact: seeds of the IMU noise and pose perturbation per simulated trial.")
 @click.option("--contact-params", "contact_params", default="mu", show_default=True, metavar="LIST",
-              help="--params contact/all: mu is fitted; add timeconst, dampratio, torsional (comma-separated) "
+              help="--params contact/all: mu is fitted; add timeconst, dampratio, torsional, solimp (comma-separated) "
                    "for a chi2 profile of each at the fitted mu, reported with its 95 % interval or as NOT "
                    "DETERMINED (pengu_sim.sysid.contact, docs/sim-to-real.md).")
 @click.option("--json", "as_json", is_flag=True, help="The fit report as JSON on stdout.")
@@ -145,8 +145,9 @@ def fit(logs, which: str, per_joint: bool, config: str, mu: float, max_iters: in
     trial's forward speed, lateral COM sway and sideways foot speed, simulated
     with the trial's gait (pengu_sim.sysid.contact), with a 95 % interval;
     --contact-params adds a chi2 profile at the fitted mu of the contact's
-    solref time constant and damping ratio and of the torsional friction,
-    each reported with its interval or as NOT DETERMINED.
+    solref time constant and damping ratio, the torsional friction and the
+    solimp width, each reported with its interval or as NOT DETERMINED; the
+    written file is a model variant (--variant FILE) of what it determined.
 
     --params all: both fits, the .c3d files of LOGS as the walking trials and the
     other files as the stand logs (--out the servo file, --contact-out the contact one).
@@ -288,7 +289,8 @@ def _fit_contact(trials, out: str, seeds: int, as_json: bool, echo_json: bool = 
         click.echo(f"{name} ({prof['meaning']}) at mu {prof['at_mu']:.4f}: {verdict}; chi2 {prof['chi2_min']:.2f} "
                    f"against {prof['chi2_model_value']:.2f} at the model's {prof['model_value']:g}; "
                    f"{prof['rollouts']} rollouts, {prof['wall_s']:.1f} s")
-    click.echo(f"written: {out} (sweep or run at this friction with --mu)")
+    click.echo(f"written: {out} (sweep or run at this friction with --mu"
+               f"{', and with --variant ' + out + ' for the parameters determined' if res.get('profiles') else ''})")
     return res
 
 

@@ -29,7 +29,8 @@ interval is where χ² stays within ``CHI2_95`` (one parameter) of its minimum,
 and an interval that reaches a bound means μ is not determined by the trials.
 
 The other contact parameters, the foot-floor solref time constant and damping
-ratio and the torsional friction's patch length (``PROFILE_PARAMS``: bounds
+ratio, the torsional friction's patch length and the solimp width
+(``PROFILE_PARAMS``: bounds
 from physics, the model's value), are asked of the same statistics by a
 **profile at the fitted μ** (``profile_param``): χ² along the parameter's
 range, the others held at the model's values. Its minimum and 95 % interval
@@ -38,9 +39,10 @@ NOT DETERMINED when it does not, or when a point away from the interval is
 within the 95 % level too (a chaotic walk's misfit can dip again: the trials
 then cannot tell those values apart). μ's fit applies the same rule.
 This is a profile at fixed μ, not a joint fit: a parameter that trades off
-against μ shows a narrower interval here than a joint fit would give. solimp
-is not profiled: its width (1 mm by default) shapes the first millimetre of
-sinking, which the markers do not resolve (docs/sim-to-real.md).
+against μ shows a narrower interval here than a joint fit would give. The
+solimp width (the sinking over which the contact stiffens, 1 mm by default) is
+profiled the same way. As a model variant (`--variant contact_params.json`,
+pengu_sim.model.contact_params) the file sets the parameters it determined.
 """
 from __future__ import annotations
 
@@ -53,6 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from pengu.errors import InvalidValue
+from pengu_sim.model.contact_params import FILE_KIND, VARIANT_FIELDS   # the file's one home
 
 #: the μ searched: the slipperiest sheet of the study is 0.1; 0.8 is a rubber-on-wood grip
 MU_BOUNDS = (0.05, 0.8)
@@ -89,10 +92,12 @@ PROFILE_PARAMS = {
     # spin friction = patch × μ: the sole's contact patch radius ×2/3, 2 mm (a point) to 30 mm (the whole sole)
     "torsional": ProfileParam("torsional friction patch length (spin friction = this × μ)", "m",
                               (0.002, 0.03), 0.01),
+    # the sinking over which the contact's impedance rises from solimp's dmin to dmax: 0.2 mm (a hard
+    # floor) to 10 mm (a foam mat); MuJoCo's default 1 mm
+    "solimp": ProfileParam("foot-floor solimp width", "m", (0.0002, 0.01), 0.001),
 }
 PROFILE_POINTS = 7
 MIN_STRIDES = 3
-FILE_KIND = "pengu-contact-params"
 
 
 @dataclass
@@ -150,12 +155,10 @@ def contact_model_kwargs(mu: float, param: str | None = None, value: float | Non
         return {}
     if param not in PROFILE_PARAMS:
         raise InvalidValue(f"contact parameter {param!r}: one of mu, {', '.join(PROFILE_PARAMS)}")
-    if param == "timeconst":
-        return {"contact_timeconst_s": float(value)}
-    if param == "dampratio":
-        return {"variant": Variant("contact-fit-dampratio", "profiled by the contact fit",
-                                   contact_dampratio=float(value))}
-    return {"torsional_m": float(value) * mu}
+    # the same Variant field a fitted file sets (pengu_sim.model.contact_params), so a profile runs the
+    # model that `--variant contact_params.json` will build
+    return {"variant": Variant(f"contact-fit-{param}", "profiled by the contact fit",
+                               **{VARIANT_FIELDS[param]: float(value)})}
 
 
 def simulate_stats(trials: list[WalkingTrial], mu: float, seeds, folder: Path,
