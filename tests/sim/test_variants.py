@@ -218,6 +218,8 @@ def test_friction_stiff_sets_the_friction_rows_solref_on_an_elliptic_cone():
     (dict(foot_inward_m=0.01), "apply to feet='ellipsoids'"),
     (dict(friction_solref=(0.005, 1.0)), "needs cone='elliptic'"),
     (dict(cone="elliptic", friction_solref=(0.0, 1.0)), "friction_solref"),
+    (dict(torsional_patch_m=0.0), "torsional_patch_m 0.0: a length in"),
+    (dict(contact_solimp_width_m=float("nan")), "contact_solimp_width_m nan: a length in"),
 ])
 def test_alternative_fields_refuse_bad_values(kwargs, fragment):
     with pytest.raises(InvalidValue, match=fragment):
