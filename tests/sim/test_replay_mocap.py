@@ -86,9 +86,15 @@ def test_cli_prints_the_mocap_comparison_and_refuses_what_it_cannot_align(walk, 
     from pengu.cli.main import cli as main
 
     log, c3d = str(walk / "walk.plog"), str(walk / "walk.c3d")
-    res = CliRunner().invoke(main, ["sim", "replay", log, "--mocap", c3d, "--json"])
+    png = tmp_path / "replay.png"
+    res = CliRunner().invoke(main, ["sim", "replay", log, "--mocap", c3d, "--json", "--plot", str(png)])
     assert res.exit_code == 0, res.output
-    assert json.loads(res.output)["mocap"]["frames"] == 401
+    out = json.loads(res.output)
+    assert out["mocap"]["frames"] == 401 and "_paths" not in out["mocap"]     # the paths are the plot's only
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(png)          # the joints, torso roll and pitch, and the COM panel below them
+    assert img.shape[0] > 1.1 * img.shape[1] and img.shape[0] > 1500, img.shape
     res = CliRunner().invoke(main, ["sim", "replay", log, "--mocap", c3d, "--mocap-t0", "5.0"])
     assert res.exit_code == 2 and "the trial must lie inside the log" in res.output
     m = read_mocap(c3d)

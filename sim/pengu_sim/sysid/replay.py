@@ -244,10 +244,13 @@ def compare_mocap(plant, config: str, mocap, mocap_t0_s: float | None) -> dict:
         a = -math.atan2(h[0, 1], h[0, 0])
         rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
         return c @ rot.T
-    err = np.linalg.norm(aligned(res_s.com, res_s.heading_xy) - aligned(res_t.com, res_t.heading_xy), axis=1)
+    path_s, path_t = aligned(res_s.com, res_s.heading_xy), aligned(res_t.com, res_t.heading_xy)
+    err = np.linalg.norm(path_s - path_t, axis=1)
     out = {"trial": name, "t0_s": float(mocap_t0_s), "frames": int(len(trial.t_s)),
            "duration_s": float(trial.t_s[-1] - trial.t_s[0]),
-           "com_path_rms_err_m": float(np.sqrt(np.mean(err ** 2))), "com_path_final_err_m": float(err[-1])}
+           "com_path_rms_err_m": float(np.sqrt(np.mean(err ** 2))), "com_path_final_err_m": float(err[-1]),
+           # for the plot only (not in the JSON): both floor paths in the trial's first-frame heading
+           "_paths": {"trial_xy_m": path_t, "replay_xy_m": path_s}}
     for key in MOCAP_STATS:
         a, b = float(getattr(res_t, key)), float(getattr(res_s, key))
         out[key] = {"trial": a, "replay": b, "ratio": b / a if a else float("nan")}
@@ -265,7 +268,14 @@ def plot(report: dict, out) -> None:
 
     tr = report["_traces"]
     t = tr["t_s"]
-    fig, axes = plt.subplots(len(JOINTS) + 2, 1, figsize=(10, 2.0 * (len(JOINTS) + 2)), sharex=True)
+    paths = (report.get("mocap") or {}).get("_paths")
+    n_time = len(JOINTS) + 2
+    fig, all_axes = plt.subplots(n_time + (1 if paths else 0), 1,
+                                 figsize=(10, 2.0 * n_time + (3.2 if paths else 0.0)),
+                                 gridspec_kw={"height_ratios": [1.0] * n_time + ([1.6] if paths else [])})
+    axes = all_axes[:n_time]
+    for ax in axes[1:]:
+        ax.sharex(axes[0])
     for i, j in enumerate(JOINTS):
         ax = axes[i]
         ax.plot(t, np.degrees(tr["goal"][:, i]), color="0.7", lw=0.8, label="goal (log)")
@@ -279,6 +289,19 @@ def plot(report: dict, out) -> None:
         ax.set_ylabel(f"{name} [°]")
     axes[0].legend(fontsize=7, loc="upper right", ncol=3)
     axes[-1].set_xlabel("firmware time [s]")
+    if paths:
+        ax = all_axes[-1]
+        m = report["mocap"]
+        ax.plot(1e3 * paths["trial_xy_m"][:, 0], 1e3 * paths["trial_xy_m"][:, 1], color="C0", lw=1.0,
+                label="COM (trial)")
+        ax.plot(1e3 * paths["replay_xy_m"][:, 0], 1e3 * paths["replay_xy_m"][:, 1], color="C3", lw=1.0, ls="--",
+                label="COM (replay)")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("forward [mm] (trial's first heading)")
+        ax.set_ylabel("left [mm]")
+        ax.set_title(f"COM on the floor, from the same first point: RMS {1e3 * m['com_path_rms_err_m']:.1f} mm, "
+                     f"final {1e3 * m['com_path_final_err_m']:.1f} mm", fontsize=8, loc="left")
+        ax.legend(fontsize=7, loc="upper left")
     fig.suptitle(f"replay of {report['log']}", fontsize=9)
     fig.tight_layout()
     try:
@@ -288,4 +311,8 @@ def plot(report: dict, out) -> None:
 
 
 def public(report: dict) -> dict:
-    return {k: v for k, v in report.items() if not k.startswith("_")}
+    """The report without its plot-only parts (keys starting with "_", at the top and under "mocap")."""
+    out = {k: v for k, v in report.items() if not k.startswith("_")}
+    if isinstance(out.get("mocap"), dict):
+        out["mocap"] = {k: v for k, v in out["mocap"].items() if not k.startswith("_")}
+    return out
