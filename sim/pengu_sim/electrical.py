@@ -123,10 +123,11 @@ class PowerMeter:
         self.time_s = np.zeros(n)
 
     def add(self, rec: np.ndarray, ids: np.ndarray, dt_s: float) -> None:
-        """rec (len(ids), substeps, nsensordata): every physics step of one control tick."""
+        """rec (len(ids), substeps, nsensordata): every physics step of a control tick, one row per
+        (rollout, tick); an id may repeat (several ticks, added in row order)."""
         p = servo_power_w(rec[:, :, self.frc], rec[:, :, self.vel], self.damping).sum(axis=(1, 2))
-        self.energy_j[ids] += p * dt_s
-        self.time_s[ids] += rec.shape[1] * dt_s
+        np.add.at(self.energy_j, ids, p * dt_s)         # in row order: ids may repeat (ticks of a block)
+        np.add.at(self.time_s, ids, rec.shape[1] * dt_s)
 
     def columns(self, fwd_speed_m_s: np.ndarray, mass_kg: float) -> dict[str, np.ndarray]:
         """power_w (mean over the window, servos + standing draw) and cot."""

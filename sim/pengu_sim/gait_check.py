@@ -195,8 +195,11 @@ class GaitProbe:
 
         self._foot_sizes = np.stack(self.sizes)
 
-    def gather(self, fields: dict, ids=None) -> dict:
-        """The rows of the MjData fields (nsim, ...) that sample() needs, for the rollouts ids."""
+    def gather(self, fields: dict, ids=None, load_from_sensors: bool = False) -> dict:
+        """The rows of the MjData fields (nsim, ...) that sample() needs, for the rollouts ids.
+
+        load_from_sensors: sample() will be given the sensordata and the model has the foot-force
+        sensors, so the root's constraint force (the load's fallback) is not gathered."""
         ids = slice(None) if ids is None else np.asarray(ids)
 
         def rows(name, idx, width):
@@ -205,8 +208,9 @@ class GaitProbe:
             return a[ids][:, idx] if isinstance(ids, slice) else a[np.ix_(ids, idx)]
 
         out = {"foot_pos": rows("geom_xpos", self._feet, 3), "foot_mat": rows("geom_xmat", self._feet, 9),
-               "body_pos": rows("xpos", self._bodies, 3), "body_mat": rows("xmat", self._bodies, 9),
-               "root_frc": fields["qfrc_constraint"][ids, self.root_dof:self.root_dof + 6]}
+               "body_pos": rows("xpos", self._bodies, 3), "body_mat": rows("xmat", self._bodies, 9)}
+        if not (load_from_sensors and self.force_adr is not None):
+            out["root_frc"] = fields["qfrc_constraint"][ids, self.root_dof:self.root_dof + 6]
         if self._sites.size:
             out["site_pos"] = rows("site_xpos", self._sites, 3)
         return out

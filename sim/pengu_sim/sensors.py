@@ -187,6 +187,28 @@ class BatchSensors:
         if self.bno is not None:
             self.bno.fork(src, dst)
 
+    def read_into(self, sd: np.ndarray, tick: int, step: int, ids: np.ndarray, out: tuple) -> None:
+        """``read`` for the robots ids alone, written into their rows of out = float32 (quat (n, 4),
+        gyro (n, 3), pos (n, 5)); the other rows keep what they held (the batched runner's ended
+        rollouts, whose controllers' goals nobody reads). Every reading is a function of its own
+        robot's data alone, so the rows of ids are those ``read`` gives, bit for bit; extra noise
+        or latency read every robot (``read``)."""
+        nz = self.noise
+        quat_out, gyro_out, pos_out = out
+        if nz.latency_ticks > 0 or nz.quat_noise_rad or nz.gyro_noise_rad_s or nz.pos_noise_rad:
+            quat, gyro, pos = self.read(sd, tick, step)
+            quat_out[ids], gyro_out[ids], pos_out[ids] = quat[ids], gyro[ids], pos[ids]
+            return
+        rows = sd[ids]
+        if self.bno is not None:
+            quat, gyro = self.bno.read(step, ids)
+        else:
+            quat, gyro = imu_from_sensordata(rows, self.lay)
+        pos = servo_from_sensordata(rows, self.lay)
+        if nz.quantize:
+            pos = quantize_rad(pos)
+        quat_out[ids], gyro_out[ids], pos_out[ids] = quat, gyro, pos    # float64 -> float32 as read's astype
+
     def read(self, sd: np.ndarray, tick: int, step: int | None = None):
         nz = self.noise
         if self.bno is not None:

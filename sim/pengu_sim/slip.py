@@ -94,7 +94,8 @@ class SlipMeter:
                                 for k in range(3)] for i in range(2)]).ravel()
 
     def add(self, rec: np.ndarray, ids: np.ndarray, dt_s: float) -> None:
-        """rec (len(ids), substeps, nsensordata): every physics step of one control tick."""
+        """rec (len(ids), substeps, nsensordata): every physics step of a control tick, one row per
+        (rollout, tick); an id may repeat (several ticks, added in row order)."""
         if not self.ok:
             return
         g = rec[:, :, self._take]                          # one gather: (na, sub, 2 feet, 5 vectors, 3)
@@ -108,8 +109,8 @@ class SlipMeter:
         vy = v[..., 1] + w[..., 2] * r[..., 0] - w[..., 0] * r[..., 2]
         d = np.where(fn >= self.min_load_n, np.hypot(vx, vy) * dt_s, 0.0)
         slide = np.where(at_limit, d, 0.0)
-        self.slide[ids] += slide.sum(axis=1)
-        self.creep[ids] += (d - slide).sum(axis=1)
+        np.add.at(self.slide, ids, slide.sum(axis=1))      # in row order: ids may repeat (ticks of a block)
+        np.add.at(self.creep, ids, (d - slide).sum(axis=1))
 
     def columns(self, strides: np.ndarray) -> dict[str, np.ndarray]:
         """The slip columns (module doc); strides (n,): whole gait periods of each row's window."""

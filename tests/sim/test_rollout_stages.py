@@ -222,8 +222,9 @@ def test_control_clips_goals_to_the_servo_range_and_ends_torque_off():
         ctl.torque_mask[1] = 0
     ctl.tick = ctl_tick
     seen = []
-    chunk = SimpleNamespace(sched=SCHED, sensors=SimpleNamespace(read=lambda sd, k, step: (
-        np.zeros((n, 4)), np.zeros((n, 3)), np.zeros((n, 5)))), sd=np.zeros((n, 4)), ctl=ctl,
+    chunk = SimpleNamespace(sched=SCHED, sensors=SimpleNamespace(read_into=lambda sd, k, step, ids, out: None),
+        readings=(np.zeros((n, 4), np.float32), np.zeros((n, 3), np.float32), np.zeros((n, 5), np.float32)),
+        sd=np.zeros((n, 4)), ctl=ctl,
         goal=np.zeros((n, 5), dtype=np.float32), ctrl=np.zeros((n, 5)), lo=np.full(5, -1.0), hi=np.full(5, 1.0))
     sh = SimpleNamespace(check_goals=lambda ids: seen.append(ids.tolist()))
     meters = SimpleNamespace(goals=lambda j, ids: seen.append(j))
@@ -270,12 +271,14 @@ def test_build_then_measure_a_chunk_that_stands():
     meters = Meters(chunk, 0.5, 12.0, record=False)
     ids = np.arange(2)
     meters.snapshot(0, ids)
+    meters.flush()      # the trace samples and substep meters are computed in blocks of ticks
     assert np.isfinite(meters.tr[:, 0]).all() and abs(meters.roll_tr[0, 0]) < 0.1
     # feet on the ground every substep of one window tick: duty 1, no flight
     lay = chunk.lay
     rec = np.repeat(chunk.sd[:, None, :], sched.sub, axis=1)
     rec[:, :, lay.contact_l] = rec[:, :, lay.contact_r] = 1.0
     meters.substeps(chunk.k_m0, ids, rec)
+    meters.flush()
     assert meters.c_tot.tolist() == [sched.sub] * 2 and meters.c_ds.tolist() == [sched.sub] * 2
     assert meters.max_flight_s().tolist() == [0.0, 0.0]
     rec[:, :, lay.contact_l] = rec[:, :, lay.contact_r] = 0.0

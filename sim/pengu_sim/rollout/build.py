@@ -60,6 +60,7 @@ class Chunk:
     goal: np.ndarray             # the controllers' goals, written by every tick
     pert: dict | None            # the drawn pose perturbations (None: off)
     com_lat: np.ndarray = field(default=None)   # the perturbation's lateral COM shift per rollout
+    readings: tuple = None       # the firmware's inputs, float32 (quat, gyro, pos), written by every tick
 
     @property
     def n(self) -> int:
@@ -123,4 +124,5 @@ def build_chunk(model, cfg, inputs: ChunkInputs, cr: Criteria, sched: TickSchedu
     chunk.sensors = BatchSensors(lay, n, inputs.noise, inputs.seed, streams,
                                  imu=imu_model if cr.imu == "bno055" else None, dt_s=sched.dt_s)
     chunk.goal = np.zeros((n, 5), dtype=f32)
+    chunk.readings = (np.zeros((n, 4), dtype=f32), np.zeros((n, 3), dtype=f32), np.zeros((n, 5), dtype=f32))
     return chunk

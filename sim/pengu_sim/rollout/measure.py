@@ -10,6 +10,16 @@
 
 ``Meters.measured_columns`` reduces them to the measured columns (no success
 rule: pengu_sim.rollout.decide). Definitions: pengu_sim.runner's module doc.
+
+Blocks: what no stage reads before the end (the per-substep accumulators, the
+contact trace and the trace samples) is kept, tick by tick, and computed for
+``BLOCK`` ticks at once (``flush``; the reductions at the end flush first): the
+per-tick cost of numpy's calls, not their size, is what a tick costs, and a
+block of ticks is one call where a tick was one. Every value is the one a tick
+by tick computation gives, bit for bit: the same elementwise arithmetic on the
+same per-row shapes, and each accumulator added to tick after tick in order
+(``np.add.at``). What the early stop reads every tick — the flight runs and the
+heading — is computed every tick.
 """
 from __future__ import annotations
 
@@ -21,6 +31,9 @@ from pengu_sim.configs import TOTAL_MASS_KG
 from pengu_sim.gait_check import gait_check_metrics
 from pengu_sim.metrics import analytic_vel_ok_frac, support_fractions, trace_metrics
 from pengu_sim.trace import PlanarTrace
+
+#: ticks whose substeps and trace samples are computed together (module doc)
+BLOCK = 32
 
 
 class Meters:
@@ -59,24 +72,47 @@ class Meters:
             self.pos_tr = np.zeros((n, n_w + 1, 5), dtype=np.float32)
             self.qpos_tr = np.zeros((n, n_w + 1, model.nq), dtype=np.float64)
         self.tr_cols = PlanarTrace.sensor_columns(lay)
+        self._snaps: list = []      # (ids, j, their sensordata rows, their gait-probe fields) not yet computed
+        self._subs: list = []       # (ids, j, rec) not yet computed
+        self._snap_j = None         # the latest trace sample's index
 
     def snapshot(self, j: int, ids: np.ndarray) -> None:
-        """Trace sample j of ids from the chunk's latest sensordata and state."""
+        """Trace sample j of ids from the chunk's latest sensordata and state (kept; computed by ``flush``)."""
         c = self.chunk
-        sd, lay, probe = c.sd, c.lay, c.probe
-        self.tr[ids, j] = sd[np.ix_(ids, self.tr_cols)]
-        z = sd[ids, lay.torso_zaxis:lay.torso_zaxis + 3]
-        self.roll_tr[ids, j] = np.arctan2(-z[:, 1], z[:, 2])    # + = torso leaning right (about +x)
-        self.pitch_tr[ids, j] = np.arctan2(z[:, 0], z[:, 2])    # + = torso leaning forward
-        g = probe.sample(probe.gather(c.probe_bound, ids), sd[ids, lay.contact_l] > 0, sd[ids, lay.contact_r] > 0,
-                         sd[ids])
-        self.clear_tr[ids, j] = g["clear"]
-        self.loop_tr[ids, j] = g["loop_violation"]
-        self.share_tr[ids, j] = g["share_r"]
-        self.load_tr[ids, j] = g["load_n"]
+        sd = c.sd[ids]
+        self._snaps.append((ids, j, sd, c.probe.gather(c.probe_bound, ids, load_from_sensors=True)))
+        self._snap_j = j
         if self.record:
             self.qpos_tr[ids, j] = c.qpos_bound[ids]
-            self.pos_tr[ids, j] = sd[np.ix_(ids, lay.pos)]
+            self.pos_tr[ids, j] = sd[:, c.lay.pos]
+        if len(self._snaps) >= BLOCK:
+            self._flush_snapshots()
+
+    def _flush_snapshots(self) -> None:
+        """The kept trace samples, all at once: planar trace, torso roll and pitch, the gait probe."""
+        snaps, self._snaps = self._snaps, []
+        if not snaps:
+            return
+        c = self.chunk
+        lay, probe = c.lay, c.probe
+        ids = np.concatenate([s[0] for s in snaps])
+        js = np.concatenate([np.full(s[0].size, s[1]) for s in snaps])
+        sd = np.concatenate([s[2] for s in snaps])
+        fields = {k: np.concatenate([s[3][k] for s in snaps]) for k in snaps[0][3]}
+        self.tr[ids, js] = sd[:, self.tr_cols]
+        z = sd[:, lay.torso_zaxis:lay.torso_zaxis + 3].copy()
+        self.roll_tr[ids, js] = np.arctan2(-z[:, 1], z[:, 2])    # + = torso leaning right (about +x)
+        self.pitch_tr[ids, js] = np.arctan2(z[:, 0], z[:, 2])    # + = torso leaning forward
+        g = probe.sample(fields, sd[:, lay.contact_l] > 0, sd[:, lay.contact_r] > 0, sd)
+        self.clear_tr[ids, js] = g["clear"]
+        self.loop_tr[ids, js] = g["loop_violation"]
+        self.share_tr[ids, js] = g["share_r"]
+        self.load_tr[ids, js] = g["load_n"]
+
+    def flush(self) -> None:
+        """Compute every kept tick (module doc): the accumulators and traces are then up to date."""
+        self._flush_snapshots()
+        self._flush_substeps()
 
     def goals(self, j: int, ids: np.ndarray) -> None:
         """After the controllers' tick of window index j (negative in the stand-up): goals and limiter."""
@@ -89,16 +125,13 @@ class Meters:
             self.torso_clamp[ids] += np.abs(c.goal[ids, 0]) >= self.torso_lim
 
     def substeps(self, j: int, ids: np.ndarray, rec: np.ndarray) -> None:
-        """The substeps rec (len(ids), sub, nsensordata) of window tick j: contacts, velocities, slip, power."""
+        """The substeps rec (len(ids), sub, nsensordata) of window tick j: the flight runs now (the early
+        stop reads them); contacts, velocities, slip and power kept for ``flush`` (rec is kept as it
+        is, not copied: the caller does not write to it afterwards)."""
         c = self.chunk
-        lay, sub, dt = c.lay, c.sched.sub, c.sched.dt_s
-        cl = rec[:, :, lay.contact_l] > 0
-        crr = rec[:, :, lay.contact_r] > 0
         if j >= c.k_m0:
-            self.c_l[ids] += cl.sum(1); self.c_r[ids] += crr.sum(1)
-            self.c_ds[ids] += (cl & crr).sum(1); self.c_ss[ids] += (cl ^ crr).sum(1)
-            fl = ~cl & ~crr
-            self.c_fl[ids] += fl.sum(1); self.c_tot[ids] += sub
+            lay, sub = c.lay, c.sched.sub
+            fl = ~(rec[:, :, lay.contact_l] > 0) & ~(rec[:, :, lay.contact_r] > 0)
             if fl.any():        # flight is rare: most ticks only reset the runs
                 r = self.run[ids]; m = self.maxrun[ids]
                 for s in range(sub):
@@ -107,17 +140,51 @@ class Meters:
                 self.run[ids] = r; self.maxrun[ids] = m
             else:
                 self.run[ids] = 0
-            vel = rec[:, -1][:, lay.vel]        # servo speeds reached (simulated reading)
-            self.v_ok[ids] += (np.abs(vel) < self.vmax).all(axis=1)
-            self.v_tot[ids] += 1
-            self.slipm.add(rec, ids, dt)
-            self.powm.add(rec, ids, dt)
-        self.contact_tr[ids, j * sub:(j + 1) * sub, 0] = cl
-        self.contact_tr[ids, j * sub:(j + 1) * sub, 1] = crr
+        self._subs.append((ids, j, rec))
+        if len(self._subs) >= BLOCK:
+            self._flush_substeps()
+
+    def _flush_substeps(self) -> None:
+        """The kept substeps, all at once: the contact trace; in the window the contact counts, the
+        servo velocities reached, slip and power."""
+        subs, self._subs = self._subs, []
+        if not subs:
+            return
+        c = self.chunk
+        lay, sub, dt, n = c.lay, c.sched.sub, c.sched.dt_s, c.n
+        ids = np.concatenate([s[0] for s in subs])
+        js = np.concatenate([np.full(s[0].size, s[1]) for s in subs])
+        rec = np.concatenate([s[2] for s in subs])
+        cl = rec[:, :, lay.contact_l] > 0
+        crr = rec[:, :, lay.contact_r] > 0
+        steps = js[:, None] * sub + np.arange(sub)
+        self.contact_tr[ids[:, None], steps, 0] = cl
+        self.contact_tr[ids[:, None], steps, 1] = crr
+        win = js >= c.k_m0
+        if not win.any():
+            return
+        if not win.all():
+            ids, rec, cl, crr = ids[win], rec[win], cl[win], crr[win]
+        # counts: integers, exact in any order
+        self.c_l += np.bincount(ids, cl.sum(1), n); self.c_r += np.bincount(ids, crr.sum(1), n)
+        self.c_ds += np.bincount(ids, (cl & crr).sum(1), n); self.c_ss += np.bincount(ids, (cl ^ crr).sum(1), n)
+        self.c_fl += np.bincount(ids, (~cl & ~crr).sum(1), n)
+        tot = np.bincount(ids, None, n)
+        self.c_tot += tot * sub
+        vel = rec[:, -1][:, lay.vel]        # servo speeds reached (simulated reading)
+        self.v_ok += np.bincount(ids, (np.abs(vel) < self.vmax).all(axis=1), n)
+        self.v_tot += tot
+        self.slipm.add(rec, ids, dt)
+        self.powm.add(rec, ids, dt)
 
     def heading_rad(self, ids: np.ndarray, j: int) -> np.ndarray:
-        """The torso heading (rad) of ids at trace sample j."""
-        hxy = self.tr[ids, j, 4:6]
+        """The torso heading (rad) of ids at trace sample j (the latest: from the chunk's sensordata)."""
+        if j == self._snap_j:
+            a = self.chunk.lay.torso_xaxis
+            hxy = self.chunk.sd[ids, a:a + 2]
+        else:
+            self._flush_snapshots()
+            hxy = self.tr[ids, j, 4:6]
         return np.arctan2(hxy[:, 1], hxy[:, 0])
 
     def max_flight_s(self, ids=slice(None)) -> np.ndarray:
@@ -126,12 +193,14 @@ class Meters:
 
     def trace_rows(self, k_end: np.ndarray) -> dict[str, np.ndarray]:
         """The trace metrics (speed, heading error, sway, ...: pengu_sim.metrics.trace_metrics)."""
+        self.flush()
         s = self.chunk.sched
         return trace_metrics(self.planar, self.roll_tr, self.chunk.k_m0, k_end, self.chunk.inputs.f, s.dtc_s, s.n_w)
 
     def measured_columns(self, books, rows: dict) -> tuple[dict, dict]:
         """(columns, velocity readings) from the accumulators, the books (pengu_sim.rollout.decide.Books)
         and the trace metrics rows; the readings are the velocity criterion's, every one measured."""
+        self.flush()
         c = self.chunk
         cr, inp, s = c.cr, c.inputs, c.sched
         k_m0, k_end, dt, dtc, sub = c.k_m0, books.k_end, s.dt_s, s.dtc_s, s.sub
@@ -184,6 +253,7 @@ class Meters:
 
     def trace(self, books) -> dict[str, np.ndarray]:
         """The per-tick traces of record=True (plots and videos)."""
+        self.flush()
         c = self.chunk
         n, s = c.n, c.sched
         return dict(t_s=np.broadcast_to(s.k_settle * s.dtc_s + np.arange(s.n_w + 1) * s.dtc_s, (n, s.n_w + 1)).copy(),

@@ -17,9 +17,9 @@ def control(chunk, settle, books, meters, ids: np.ndarray, k: int, t_s: float) -
     """The controllers' tick k (time t_s); the goals of the live rollouts ids become the servos' ctrl.
     Returns the ids still live (a torque-off ends a rollout as fallen)."""
     j = k - chunk.sched.k_settle
-    quat, gyro, pos = chunk.sensors.read(chunk.sd, k, k * chunk.sched.sub)
-    chunk.ctl.tick(float(t_s), np.ascontiguousarray(quat), np.ascontiguousarray(gyro),
-                   np.ascontiguousarray(pos), chunk.goal)
+    quat, gyro, pos = chunk.readings
+    chunk.sensors.read_into(chunk.sd, k, k * chunk.sched.sub, ids, chunk.readings)
+    chunk.ctl.tick(float(t_s), quat, gyro, pos, chunk.goal)
     settle.check_goals(ids)
     chunk.ctrl[ids] = np.clip(chunk.goal[ids], chunk.lo, chunk.hi)
     meters.goals(j, ids)
