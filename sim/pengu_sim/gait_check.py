@@ -28,8 +28,10 @@ How each quantity is measured (the names are the sweep's columns):
 - ``loop_violation_max_m``: the largest distance in the window between the two
   anchor points of any active ``connect`` equality (the crank–slider loops).
 - Load: with the contact-force sensors ``FORCE_SENSORS`` in the model (MuJoCo
-  contact sensors with ``data="force" reduce="netforce"``: the net world-frame
-  force of all of a foot's contacts; ``add_foot_force_sensors`` adds them to
+  contact sensors with ``data="force pos" reduce="netforce"``: the net world-frame
+  force of all of a foot's contacts, then their force-weighted centre, which
+  pengu_sim.slip reads — one sensor, so MuJoCo goes through the foot's
+  contacts once for both; ``add_foot_force_sensors`` adds them to
   a spec, and the runner's models — ``pengu_sim.runner.build_rollout_model``,
   used by the sweep and ``pengu sim run`` — carry them), each foot's normal
   force is read directly. Without them (a model a caller built without the
@@ -65,8 +67,11 @@ import numpy as np
 from pengu.errors import SimError
 from pengu_sim.columns import GAIT_CHECK_COLUMNS as _REGISTERED
 
-#: per-foot contact-force sensors (contact, data="force", reduce="netforce": world-frame net force on the foot)
+#: per-foot contact-force sensors (contact, data="force pos", reduce="netforce": world-frame net force on the
+#: foot, then the contacts' force-weighted centre: its centre of pressure, for pengu_sim.slip)
 FORCE_SENSORS = ("foot_l_force", "foot_r_force")
+#: the centre of pressure's offset in a force sensor's data
+COP_OFFSET = 3
 #: a foot "carries most of the load" at this share of the total normal force or more
 SINGLE_LOAD_SHARE = 0.8
 #: ... of a total normal force of at least this fraction of the robot's weight (not an impact or a hop)
@@ -342,10 +347,11 @@ def gait_check_metrics(*, clear, loop_violation, share_r, load_n, roll, pitch, c
 
 
 def add_foot_force_sensors(spec, foot_geoms=("foot_l", "foot_r"), floor_geom: str = "floor") -> None:
-    """Add the FORCE_SENSORS to an MjSpec: per foot, the net world-frame force of its floor contacts."""
+    """Add the FORCE_SENSORS to an MjSpec: per foot, the net world-frame force of its floor contacts and
+    their force-weighted centre (the centre of pressure, at COP_OFFSET)."""
     import mujoco
 
     for name, foot in zip(FORCE_SENSORS, foot_geoms):
         spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_GEOM,
                         objname=floor_geom, reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=foot,
-                        intprm=[1 << 1, 3, 1])   # data = force, reduce = netforce, num = 1
+                        intprm=[(1 << 1) | (1 << 4), 3, 1])   # data = force + pos, reduce = netforce, num = 1

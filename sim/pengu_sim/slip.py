@@ -7,7 +7,8 @@ look alike in a foot's track; the contact force tells them apart.
 
 Measured at every 1 ms physics step of the metric window, per foot, from
 sensors the runner's models carry (``add_slip_sensors``, with the gait
-check's foot-force sensors):
+check's foot-force sensors, which give each foot's net contact force and its
+centre of pressure in one):
 
 - **stance**: the foot's net normal force is at least ``STANCE_LOAD_FRAC``
   (10 %) of the robot's weight (a touching swing foot or a grazing toe is
@@ -43,18 +44,21 @@ STANCE_LOAD_FRAC = 0.1
 #: the friction-limit test's margin: |f_t| >= (1 - LIMIT_EPS) mu f_n
 LIMIT_EPS = 0.05
 FEET = ("foot_l", "foot_r")
-#: per foot: centre of pressure (contact sensor, pos, netforce), the foot site's linear and angular velocity
-SLIP_SENSORS = tuple(f"{f}_{k}" for f in FEET for k in ("cop", "linvel", "angvel"))
+#: per foot: the foot site's linear and angular velocity (the centre of pressure is the foot-force
+#: sensor's, pengu_sim.gait_check.FORCE_SENSORS)
+SLIP_SENSORS = tuple(f"{f}_{k}" for f in FEET for k in ("linvel", "angvel"))
 
 
 def add_slip_sensors(spec, floor_geom: str = "floor") -> None:
-    """Add the SLIP_SENSORS to an MjSpec (sensors do not change the dynamics)."""
+    """Add the SLIP_SENSORS to an MjSpec, and the foot-force sensors when it has none (sensors do not
+    change the dynamics)."""
     import mujoco
 
+    from pengu_sim.gait_check import FORCE_SENSORS, add_foot_force_sensors
+
+    if not all(spec.sensor(n) for n in FORCE_SENSORS):
+        add_foot_force_sensors(spec, floor_geom=floor_geom)
     for foot in FEET:
-        spec.add_sensor(name=f"{foot}_cop", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_GEOM,
-                        objname=floor_geom, reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=foot,
-                        intprm=[1 << 4, 3, 1])   # data = pos, reduce = netforce (force-weighted centroid), num = 1
         spec.add_sensor(name=f"{foot}_linvel", type=mujoco.mjtSensor.mjSENS_FRAMELINVEL,
                         objtype=mujoco.mjtObj.mjOBJ_SITE, objname=foot)
         spec.add_sensor(name=f"{foot}_angvel", type=mujoco.mjtSensor.mjSENS_FRAMEANGVEL,
@@ -67,10 +71,11 @@ class SlipMeter:
     def __init__(self, model, layout, n: int, mu: float) -> None:
         import mujoco
 
-        from pengu_sim.gait_check import FORCE_SENSORS
+        from pengu_sim.gait_check import COP_OFFSET, FORCE_SENSORS
 
         names = {model.sensor(i).name for i in range(model.nsensor)}
-        self.ok = all(s in names for s in (*SLIP_SENSORS, *FORCE_SENSORS))
+        self.ok = (all(s in names for s in (*SLIP_SENSORS, *FORCE_SENSORS))
+                   and all(int(model.sensor(s).dim[0]) >= COP_OFFSET + 3 for s in FORCE_SENSORS))
         self.slide = np.zeros((n, 2))
         self.creep = np.zeros((n, 2))
         if not self.ok:
@@ -80,7 +85,7 @@ class SlipMeter:
             return int(model.sensor(name).adr[0])
 
         self.force = np.array([adr(s) for s in FORCE_SENSORS])
-        self.cop = np.array([adr(f"{f}_cop") for f in FEET])
+        self.cop = self.force + COP_OFFSET
         self.lin = np.array([adr(f"{f}_linvel") for f in FEET])
         self.ang = np.array([adr(f"{f}_angvel") for f in FEET])
         self.site = np.array([layout.foot_l_pos, layout.foot_r_pos])
