@@ -210,7 +210,7 @@ class GaitProbe:
         def rows(name, idx, width):
             a = fields[name]
             a = a.reshape(a.shape[0], -1, width)
-            return a[ids][:, idx] if isinstance(ids, slice) else a[np.ix_(ids, idx)]
+            return a[ids][:, idx] if isinstance(ids, slice) else a[ids[:, None], idx]
 
         out = {"foot_pos": rows("geom_xpos", self._feet, 3), "foot_mat": rows("geom_xmat", self._feet, 9),
                "body_pos": rows("xpos", self._bodies, 3), "body_mat": rows("xmat", self._bodies, 9)}

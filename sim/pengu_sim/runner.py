@@ -318,7 +318,8 @@ def _tick_trial(chunk, settle: SharedSettle, books: Books, meters: Meters, early
             ids = tick.control(chunk, settle, books, meters, ids, k, t)
             if ids.size == 0:
                 break
-        rec, warned = tick.physics(chunk, settle, books, ids, k, counts)
+        rec, warned = tick.physics(chunk, settle, books, ids, k, counts,
+                                   meters.record_buffer(ids.size) if k >= k_settle else None)
         if k < k_settle:
             books.end_fallen(cr, rec, lay, ids, warned, t, dt, 0, chunk.ctl)   # a model that cannot stand
             continue

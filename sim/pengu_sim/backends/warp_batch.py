@@ -239,10 +239,12 @@ class WarpBatch:
             self._mjw.forward(self.m, self.d)
         self._pull()
 
-    def rollout(self, nstep: int, record=("sensordata",), ids=None) -> dict:
-        """Step every world nstep times; returns {"sensordata": (len(ids), nstep, nsensordata)} of ids."""
+    def rollout(self, nstep: int, record=("sensordata",), ids=None, out: dict | None = None) -> dict:
+        """Step every world nstep times; returns {"sensordata": (len(ids), nstep, nsensordata)} of ids
+        (written into out["sensordata"] when given, as mujoco.batch's)."""
         if tuple(record) != ("sensordata",):
             raise InvalidValue(f"WarpBatch.rollout records sensordata only, not {record!r}")
+        given = (out or {}).get("sensordata")
         ids = np.arange(self.nsim) if ids is None else np.asarray(ids, dtype=np.int64).reshape(-1)
         t0 = time.perf_counter()
         self.call_starts.append(t0)
@@ -267,6 +269,9 @@ class WarpBatch:
         self.timing["setup_s"] += t1 - t0
         self.timing["device_s"] += t3 - t2
         self.timing["transfer_s"] += (t2 - t1) + (t4 - t3)
+        if given is not None:
+            given[...] = out
+            out = given
         return {"sensordata": out}
 
     def _park(self, ids: np.ndarray) -> None:

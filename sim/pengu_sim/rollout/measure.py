@@ -36,6 +36,12 @@ from pengu_sim.trace import PlanarTrace
 BLOCK = 32
 
 
+def _starts_at(a: np.ndarray, arena: np.ndarray, row: int) -> bool:
+    """Whether a is arena's rows from row on (a record_buffer)."""
+    return (a.base is arena and a.ndim == arena.ndim
+            and a.__array_interface__["data"][0] == arena.__array_interface__["data"][0] + row * arena.strides[0])
+
+
 class Meters:
     """The accumulators and traces of one built chunk (pengu_sim.rollout.build.Chunk)."""
 
@@ -74,6 +80,10 @@ class Meters:
         self.tr_cols = PlanarTrace.sensor_columns(lay)
         self._snaps: list = []      # (ids, j, their sensordata rows, their gait-probe fields) not yet computed
         self._subs: list = []       # (ids, j, rec) not yet computed
+        # the physics records the substeps of the gait's ticks here (``record_buffer``), one tick's rows
+        # after the other's, so that a block's records are one array already when it is computed
+        self._arena = np.empty((BLOCK * n, sub, model.nsensordata))
+        self._arena_rows = 0
         self._snap_j = None         # the latest trace sample's index
 
     def snapshot(self, j: int, ids: np.ndarray) -> None:
@@ -124,6 +134,14 @@ class Meters:
         if j >= c.k_m0:
             self.torso_clamp[ids] += np.abs(c.goal[ids, 0]) >= self.torso_lim
 
+    def record_buffer(self, na: int) -> np.ndarray:
+        """A (na, sub, nsensordata) C-contiguous array for the substeps of the next tick's na rollouts
+        (the ``out`` of the batch's rollout), the rows after the previous tick's; valid until the
+        block that the tick joins (``substeps``) has been computed."""
+        a = self._arena_rows
+        self._arena_rows += na
+        return self._arena[a:a + na]
+
     def substeps(self, j: int, ids: np.ndarray, rec: np.ndarray) -> None:
         """The substeps rec (len(ids), sub, nsensordata) of window tick j: the flight runs now (the early
         stop reads them); contacts, velocities, slip and power kept for ``flush`` (rec is kept as it
@@ -154,7 +172,11 @@ class Meters:
         lay, sub, dt, n = c.lay, c.sched.sub, c.sched.dt_s, c.n
         ids = np.concatenate([s[0] for s in subs])
         js = np.concatenate([np.full(s[0].size, s[1]) for s in subs])
-        rec = np.concatenate([s[2] for s in subs])
+        rec = self._arena[:self._arena_rows]
+        if not (rec.shape[0] == ids.size and all(_starts_at(s[2], self._arena, r) for s, r in
+                                                 zip(subs, np.cumsum([0] + [s[0].size for s in subs])))):
+            rec = np.concatenate([s[2] for s in subs])      # records from elsewhere (not record_buffer's)
+        self._arena_rows = 0
         cl = rec[:, :, lay.contact_l] > 0
         crr = rec[:, :, lay.contact_r] > 0
         steps = js[:, None] * sub + np.arange(sub)

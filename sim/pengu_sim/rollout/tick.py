@@ -26,17 +26,23 @@ def control(chunk, settle, books, meters, ids: np.ndarray, k: int, t_s: float) -
     return books.end_torque_off(ids, chunk.ctl, t_s, j)
 
 
-def physics(chunk, settle, books, ids: np.ndarray, k: int, stats: dict) -> tuple[np.ndarray, np.ndarray]:
+def physics(chunk, settle, books, ids: np.ndarray, k: int, stats: dict,
+            out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Step the rollouts ids one control tick (rollout 0 alone while the settle is shared, its record
     standing for all); the latest sensordata and the IMU model get the substeps.
 
     Returns (rec (len(ids), sub, nsensordata), warned (len(ids),): a MuJoCo warning in the substeps).
-    stats: "simulated" and "shared" steps counted up."""
+    stats: "simulated" and "shared" steps counted up. out: where to record the substeps (a
+    C-contiguous (len(ids), sub, nsensordata) array: pengu_sim.rollout.measure.Meters.record_buffer),
+    None for a new array."""
     bt, sub = chunk.bt, chunk.sched.sub
     sim_ids = settle.sim_ids(ids)
     shared = settle.on
     warn_before = np.asarray(bt.warning)[sim_ids, :, 0].sum(axis=1)
-    rec = bt.rollout(sub, record=("sensordata",), ids=sim_ids)["sensordata"]   # (na, sub, ns)
+    if out is not None and out.shape[0] == sim_ids.size:
+        rec = bt.rollout(sub, record=("sensordata",), ids=sim_ids, out={"sensordata": out})["sensordata"]
+    else:
+        rec = bt.rollout(sub, record=("sensordata",), ids=sim_ids)["sensordata"]   # (na, sub, ns)
     warn_after = np.asarray(bt.warning)[sim_ids, :, 0].sum(axis=1)
     stats["simulated"] += sub * sim_ids.size
     stats["shared"] += sub if shared else 0
