@@ -60,6 +60,11 @@ from pengu.errors import InvalidValue
 _NOISE_SALT = 0xB0055            # separates the IMU's noise from SensorNoise's
 _PHASE_SALT = 0xB0055C10C
 NOISE_BLOCK = 128                 # output samples of noise drawn at once per robot (Bno055Batch)
+#: the product quat ⊗ (1, h)'s terms (Bno055Batch.read): term i of component k is column
+#: _QUAT_TERMS[i, k] = 6 a + b of quat_a * (h, -h)_b
+_QUAT_TERMS = np.array([[9, 0, 1, 2],        # -x hx, +w hx, +w hy, +w hz
+                        [16, 14, 11, 7],     # -y hy, +y hz, -x hz, +x hy
+                        [23, 22, 18, 15]])   # -z hz, -z hy, +z hx, -y hx
 
 
 @dataclass(frozen=True)
@@ -179,10 +184,12 @@ class Bno055Batch:
             if self._quat_sigma:   # quat ⊗ a small rotation (half-angle vector h), exact to O(angle³)
                 h = (0.5 * self._quat_sigma) * g[:, 0:3]
                 c = 1.0 / np.sqrt(1.0 + (h * h).sum(axis=1))
-                w, x, y, z = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
-                hx, hy, hz = h[:, 0], h[:, 1], h[:, 2]
-                quat = c[:, None] * np.stack([w - x * hx - y * hy - z * hz, x + w * hx + y * hz - z * hy,
-                                              y + w * hy - x * hz + z * hx, z + w * hz + x * hy - y * hx], axis=1)
+                # (w - x hx - y hy - z hz, x + w hx + y hz - z hy, y + w hy - x hz + z hx,
+                #  z + w hz + x hy - y hx), each left to right: every product quat_a * (±h_b) at once,
+                # then the three terms of all four components a column each (a - p is a + (-p), exactly)
+                prod = (quat[:, :, None] * np.concatenate([h, -h], axis=1)[:, None, :]).reshape(-1, 24)
+                t = prod[:, _QUAT_TERMS]
+                quat = c[:, None] * (((quat + t[:, 0]) + t[:, 1]) + t[:, 2])
             if self._gyro_sigma:
                 gyro = gyro + self._gyro_sigma * g[:, 3:6]
         if imu.quat_lsb:
