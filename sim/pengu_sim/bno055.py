@@ -148,8 +148,11 @@ class Bno055Batch:
         if new.any():                     # a robot's first sample also stands for its past
             self.buf[ids[new]] = samples[new, :1]
             self.first[ids[new]] = step0
-        slots = (step0 + np.arange(m)) % self.size
-        self.buf[ids[:, None], slots[None, :]] = samples
+        a = step0 % self.size                # the ring's slots a .. a + m - 1, in at most two runs
+        k = min(m, self.size - a)
+        self.buf[ids, a:a + k] = samples[:, :k]
+        if k < m:
+            self.buf[ids, :m - k] = samples[:, k:]
 
     def fork(self, src: int, dst: np.ndarray) -> None:
         """Copy robot src's pushed samples into robots dst (their physics was the same)."""
@@ -158,17 +161,19 @@ class Bno055Batch:
 
     def _noise_of(self, ids: np.ndarray, j: np.ndarray) -> np.ndarray:
         """(len(ids), 6) standard normals of output sample j of each robot (quat 3, gyro 3)."""
-        from pengu_sim.seeded import hash_normal
-
         j0 = self._noise_j0[ids]
-        miss = (j0 < 0) | (j < j0) | (j >= j0 + NOISE_BLOCK)
+        off = j - j0
+        miss = (j0 < 0) | (off < 0) | (off >= NOISE_BLOCK)
         if miss.any():
+            from pengu_sim.seeded import hash_normal
+
             r, start = ids[miss], j[miss]
             jj = (start[:, None] + np.arange(NOISE_BLOCK)[None, :]).ravel()
             g = hash_normal(self.seed ^ _NOISE_SALT, np.repeat(self.streams[r], NOISE_BLOCK), jj, 6)
             self._noise[r] = g.reshape(r.size, NOISE_BLOCK, 6)
             self._noise_j0[r] = start
-        return self._noise[ids, j - self._noise_j0[ids]]
+            off = j - self._noise_j0[ids]
+        return self._noise[ids, off]
 
     def read(self, step_now: int, ids: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(quat (k, 4), gyro (k, 3)) the firmware reads at physics step step_now (k = len(ids))."""
@@ -193,8 +198,8 @@ class Bno055Batch:
             if self._gyro_sigma:
                 gyro = gyro + self._gyro_sigma * g[:, 3:6]
         if imu.quat_lsb:
-            quat = np.round(quat / imu.quat_lsb) * imu.quat_lsb
+            quat = np.rint(quat / imu.quat_lsb) * imu.quat_lsb     # rint: np.round's 0 decimals, no wrapper
         if imu.gyro_lsb_deg_s:
             lsb = math.radians(imu.gyro_lsb_deg_s)
-            gyro = np.round(gyro / lsb) * lsb
+            gyro = np.rint(gyro / lsb) * lsb
         return quat, gyro

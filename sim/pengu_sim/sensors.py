@@ -124,7 +124,7 @@ def servo_from_sensordata(sd: np.ndarray, lay: SensorLayout) -> np.ndarray:
 
 def quantize_rad(pos: np.ndarray) -> np.ndarray:
     """Round angles to the XM430's 4096 ticks per revolution."""
-    return np.round(pos / RAD_PER_TICK) * RAD_PER_TICK
+    return np.rint(pos / RAD_PER_TICK) * RAD_PER_TICK     # rint: np.round's 0 decimals, without its wrapper
 
 
 def perturb_quat(quat: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
