@@ -115,6 +115,26 @@ def lowest_vertex(verts: np.ndarray, pos: np.ndarray, mat: np.ndarray) -> np.nda
     return pos + (r @ v[..., None])[..., 0]
 
 
+#: the most multiply-adds (rows x columns x inner size) of one matrix product: OpenBLAS runs larger
+#: products on every core (spinning threads, which a sweep's one-core workers must not start), and the
+#: runner's blocks of ticks have thousands of rows
+GEMM_MAX_MADDS = 65536
+
+
+def _rows_times(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a @ b for a of 2 rows or more, by blocks of at least 2 of a's rows small enough for one thread
+    (GEMM_MAX_MADDS). A row's result does not depend on the other rows of the product as long as
+    there are at least two (a single row takes BLAS's matrix-vector path, whose last bits differ):
+    so each row gets the value the one product gives."""
+    m = a.shape[0]
+    per = max(2, GEMM_MAX_MADDS // max(1, b.shape[0] * b.shape[1]))
+    if m <= per:
+        return a @ b
+    k = -(-m // per)                    # blocks of even size, every one of 2 rows or more
+    cuts = [m * i // k for i in range(k + 1)]
+    return np.concatenate([a[i:j] @ b for i, j in zip(cuts, cuts[1:])])
+
+
 def mesh_support(verts: np.ndarray, pos: np.ndarray, mat: np.ndarray, floor_z: float, centre: bool = True):
     """(lowest point (n, 3), centre of support (n, 3)) of a mesh foot on a horizontal floor.
 
@@ -125,12 +145,12 @@ def mesh_support(verts: np.ndarray, pos: np.ndarray, mat: np.ndarray, floor_z: f
     lowest point twice; the foot-force sensors give the load without it).
     """
     r = mat.reshape(-1, 3, 3)
-    z = pos[:, 2:3] + r[:, 2, :] @ verts.T             # (n, V) world z of every vertex: one GEMM
+    z = pos[:, 2:3] + _rows_times(r[:, 2, :], verts.T)  # (n, V) world z of every vertex: GEMMs
     low_v = verts[np.argmin(z, axis=1)]
     if centre:
         depth = np.maximum(floor_z - z, 0.0)
         w = depth.sum(axis=1, keepdims=True)
-        cop_v = np.where(w > 0, (depth @ verts) / np.where(w > 0, w, 1.0), low_v)
+        cop_v = np.where(w > 0, _rows_times(depth, verts) / np.where(w > 0, w, 1.0), low_v)
     else:
         cop_v = low_v   # one product for both, so the lowest point is the same to the last bit
     pts = pos[:, :, None] + r @ np.stack([low_v, cop_v], axis=2)   # (n, 3, 2)

@@ -113,11 +113,22 @@ class Meters:
         z = sd[:, lay.torso_zaxis:lay.torso_zaxis + 3].copy()
         self.roll_tr[ids, js] = np.arctan2(-z[:, 1], z[:, 2])    # + = torso leaning right (about +x)
         self.pitch_tr[ids, js] = np.arctan2(z[:, 0], z[:, 2])    # + = torso leaning forward
-        g = probe.sample(fields, sd[:, lay.contact_l] > 0, sd[:, lay.contact_r] > 0, sd)
-        self.clear_tr[ids, js] = g["clear"]
-        self.loop_tr[ids, js] = g["loop_violation"]
-        self.share_tr[ids, js] = g["share_r"]
-        self.load_tr[ids, js] = g["load_n"]
+        # the gait probe: the ticks of two live rollouts or more together; a tick of one on its own,
+        # as its matrix products have one row (BLAS's matrix-vector path: other last bits)
+        alone = np.concatenate([np.full(s[0].size, s[0].size == 1) for s in snaps])
+        parts = [~alone] + [r == np.arange(alone.size) for r in np.flatnonzero(alone)]
+        for rows in parts:
+            if not rows.any():
+                continue
+            if not rows.all():
+                f, srows, at = {k: v[rows] for k, v in fields.items()}, sd[rows], (ids[rows], js[rows])
+            else:
+                f, srows, at = fields, sd, (ids, js)
+            g = probe.sample(f, srows[:, lay.contact_l] > 0, srows[:, lay.contact_r] > 0, srows)
+            self.clear_tr[at] = g["clear"]
+            self.loop_tr[at] = g["loop_violation"]
+            self.share_tr[at] = g["share_r"]
+            self.load_tr[at] = g["load_n"]
 
     def flush(self) -> None:
         """Compute every kept tick (module doc): the accumulators and traces are then up to date."""
