@@ -344,7 +344,10 @@ def gait_check_metrics(*, clear, loop_violation, share_r, load_n, roll, pitch, c
     s0, s_end = k_m0 * sub, k_end * sub
     ts = np.arange(contact.shape[1] - 1)[None, :]
     win = (ts >= s0) & (ts + 1 < s_end[:, None])
-    changes = ((contact[:, 1:] != contact[:, :-1]) & win[:, :, None]).sum(axis=1)     # (n, 2)
+    changes = np.zeros((n, 2), dtype=np.int64)          # per foot, on its own contiguous (n, T) trace: fast
+    for foot in range(2):
+        c = np.ascontiguousarray(contact[:, :, foot])
+        changes[:, foot] = np.count_nonzero((c[:, 1:] != c[:, :-1]) & win, axis=1)
     periods = np.maximum(s_end - s0, 1) * (dtc / sub) * f
     per_stride = np.where(has, changes.max(axis=1) / periods, np.nan)
 

@@ -182,7 +182,7 @@ def support_fractions(contact: np.ndarray, s0: int, s_end: np.ndarray, max_gap: 
     on = []
     longest = np.zeros(n, dtype=np.int64)
     for foot in range(2):
-        off = ~contact[:, :, foot] & win
+        off = ~np.ascontiguousarray(contact[:, :, foot]) & win
         length = off_spell_lengths(off)
         swing = off & (length > max_gap)
         longest = np.maximum(longest, length.max(axis=1) if t else 0)

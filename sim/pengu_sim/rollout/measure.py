@@ -191,8 +191,7 @@ class Meters:
         cl = rec[:, :, lay.contact_l] > 0
         crr = rec[:, :, lay.contact_r] > 0
         steps = js[:, None] * sub + np.arange(sub)
-        self.contact_tr[ids[:, None], steps, 0] = cl
-        self.contact_tr[ids[:, None], steps, 1] = crr
+        self.contact_tr[ids[:, None], steps] = np.stack([cl, crr], axis=-1)
         win = js >= c.k_m0
         if not win.any():
             return
