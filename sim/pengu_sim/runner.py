@@ -53,11 +53,13 @@ MuJoCo's profiler timers (``mjData.timer``) are switched off for the process
 (pengu_sim.mujoco_timers): no row reads them and their clock costs ~4 %.
 
 Throughput: ``pengu sim bench`` measures it against bare ``mj_step`` on the
-same motion (docs/sweep.md, "Speed"). Profiled on a whole paper plane (C3,
-mu = 0.3, A_leg 80 deg, its 252 kept rollouts in one call) about 83 % of the
-CPU time is inside ``mujoco.batch`` (under cProfile, which inflates the
-Python share); the rest is the shim tick, the BNO055 model, the gait check's
-per-tick samples and the numpy bookkeeping, amortised over the call.
+same motion (docs/sweep.md, "Speed"). On the bench's sample (one call of 128
+rollouts, C6, mu = 0.3) about 88 % of the time is inside ``mujoco.batch``;
+the rest is per-tick Python (the BNO055 model and the readings of the live
+rollouts, the shim tick, the books) and the per-substep meters and trace
+samples, which are computed for blocks of ticks at once
+(pengu_sim.rollout.measure): a tick's numpy calls cost the same for 3 live
+rollouts as for 128, and most of a call's ticks have few.
 
 Metric definitions (window = gait start + ``Criteria.warmup_s`` .. end of the
 rollout or the fall; ``d`` = direction of travel = net COM displacement over the
