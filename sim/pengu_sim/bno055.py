@@ -60,6 +60,11 @@ from pengu.errors import InvalidValue
 _NOISE_SALT = 0xB0055            # separates the IMU's noise from SensorNoise's
 _PHASE_SALT = 0xB0055C10C
 NOISE_BLOCK = 128                 # output samples of noise drawn at once per robot (Bno055Batch)
+#: the product quat ⊗ (1, h)'s terms (Bno055Batch.read): term i of component k is column
+#: _QUAT_TERMS[i, k] = 6 a + b of quat_a * (h, -h)_b
+_QUAT_TERMS = np.array([[9, 0, 1, 2],        # -x hx, +w hx, +w hy, +w hz
+                        [16, 14, 11, 7],     # -y hy, +y hz, -x hz, +x hy
+                        [23, 22, 18, 15]])   # -z hz, -z hy, +z hx, -y hx
 
 
 @dataclass(frozen=True)
@@ -143,8 +148,11 @@ class Bno055Batch:
         if new.any():                     # a robot's first sample also stands for its past
             self.buf[ids[new]] = samples[new, :1]
             self.first[ids[new]] = step0
-        slots = (step0 + np.arange(m)) % self.size
-        self.buf[ids[:, None], slots[None, :]] = samples
+        a = step0 % self.size                # the ring's slots a .. a + m - 1, in at most two runs
+        k = min(m, self.size - a)
+        self.buf[ids, a:a + k] = samples[:, :k]
+        if k < m:
+            self.buf[ids, :m - k] = samples[:, k:]
 
     def fork(self, src: int, dst: np.ndarray) -> None:
         """Copy robot src's pushed samples into robots dst (their physics was the same)."""
@@ -153,17 +161,19 @@ class Bno055Batch:
 
     def _noise_of(self, ids: np.ndarray, j: np.ndarray) -> np.ndarray:
         """(len(ids), 6) standard normals of output sample j of each robot (quat 3, gyro 3)."""
-        from pengu_sim.seeded import hash_normal
-
         j0 = self._noise_j0[ids]
-        miss = (j0 < 0) | (j < j0) | (j >= j0 + NOISE_BLOCK)
+        off = j - j0
+        miss = (j0 < 0) | (off < 0) | (off >= NOISE_BLOCK)
         if miss.any():
+            from pengu_sim.seeded import hash_normal
+
             r, start = ids[miss], j[miss]
             jj = (start[:, None] + np.arange(NOISE_BLOCK)[None, :]).ravel()
             g = hash_normal(self.seed ^ _NOISE_SALT, np.repeat(self.streams[r], NOISE_BLOCK), jj, 6)
             self._noise[r] = g.reshape(r.size, NOISE_BLOCK, 6)
             self._noise_j0[r] = start
-        return self._noise[ids, j - self._noise_j0[ids]]
+            off = j - self._noise_j0[ids]
+        return self._noise[ids, off]
 
     def read(self, step_now: int, ids: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(quat (k, 4), gyro (k, 3)) the firmware reads at physics step step_now (k = len(ids))."""
@@ -179,15 +189,17 @@ class Bno055Batch:
             if self._quat_sigma:   # quat ⊗ a small rotation (half-angle vector h), exact to O(angle³)
                 h = (0.5 * self._quat_sigma) * g[:, 0:3]
                 c = 1.0 / np.sqrt(1.0 + (h * h).sum(axis=1))
-                w, x, y, z = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
-                hx, hy, hz = h[:, 0], h[:, 1], h[:, 2]
-                quat = c[:, None] * np.stack([w - x * hx - y * hy - z * hz, x + w * hx + y * hz - z * hy,
-                                              y + w * hy - x * hz + z * hx, z + w * hz + x * hy - y * hx], axis=1)
+                # (w - x hx - y hy - z hz, x + w hx + y hz - z hy, y + w hy - x hz + z hx,
+                #  z + w hz + x hy - y hx), each left to right: every product quat_a * (±h_b) at once,
+                # then the three terms of all four components a column each (a - p is a + (-p), exactly)
+                prod = (quat[:, :, None] * np.concatenate([h, -h], axis=1)[:, None, :]).reshape(-1, 24)
+                t = prod[:, _QUAT_TERMS]
+                quat = c[:, None] * (((quat + t[:, 0]) + t[:, 1]) + t[:, 2])
             if self._gyro_sigma:
                 gyro = gyro + self._gyro_sigma * g[:, 3:6]
         if imu.quat_lsb:
-            quat = np.round(quat / imu.quat_lsb) * imu.quat_lsb
+            quat = np.rint(quat / imu.quat_lsb) * imu.quat_lsb     # rint: np.round's 0 decimals, no wrapper
         if imu.gyro_lsb_deg_s:
             lsb = math.radians(imu.gyro_lsb_deg_s)
-            gyro = np.round(gyro / lsb) * lsb
+            gyro = np.rint(gyro / lsb) * lsb
         return quat, gyro

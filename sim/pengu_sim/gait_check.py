@@ -28,8 +28,10 @@ How each quantity is measured (the names are the sweep's columns):
 - ``loop_violation_max_m``: the largest distance in the window between the two
   anchor points of any active ``connect`` equality (the crank–slider loops).
 - Load: with the contact-force sensors ``FORCE_SENSORS`` in the model (MuJoCo
-  contact sensors with ``data="force" reduce="netforce"``: the net world-frame
-  force of all of a foot's contacts; ``add_foot_force_sensors`` adds them to
+  contact sensors with ``data="force pos" reduce="netforce"``: the net world-frame
+  force of all of a foot's contacts, then their force-weighted centre, which
+  pengu_sim.slip reads — one sensor, so MuJoCo goes through the foot's
+  contacts once for both; ``add_foot_force_sensors`` adds them to
   a spec, and the runner's models — ``pengu_sim.runner.build_rollout_model``,
   used by the sweep and ``pengu sim run`` — carry them), each foot's normal
   force is read directly. Without them (a model a caller built without the
@@ -65,8 +67,11 @@ import numpy as np
 from pengu.errors import SimError
 from pengu_sim.columns import GAIT_CHECK_COLUMNS as _REGISTERED
 
-#: per-foot contact-force sensors (contact, data="force", reduce="netforce": world-frame net force on the foot)
+#: per-foot contact-force sensors (contact, data="force pos", reduce="netforce": world-frame net force on the
+#: foot, then the contacts' force-weighted centre: its centre of pressure, for pengu_sim.slip)
 FORCE_SENSORS = ("foot_l_force", "foot_r_force")
+#: the centre of pressure's offset in a force sensor's data
+COP_OFFSET = 3
 #: a foot "carries most of the load" at this share of the total normal force or more
 SINGLE_LOAD_SHARE = 0.8
 #: ... of a total normal force of at least this fraction of the robot's weight (not an impact or a hop)
@@ -110,6 +115,26 @@ def lowest_vertex(verts: np.ndarray, pos: np.ndarray, mat: np.ndarray) -> np.nda
     return pos + (r @ v[..., None])[..., 0]
 
 
+#: the most multiply-adds (rows x columns x inner size) of one matrix product: OpenBLAS runs larger
+#: products on every core (spinning threads, which a sweep's one-core workers must not start), and the
+#: runner's blocks of ticks have thousands of rows
+GEMM_MAX_MADDS = 65536
+
+
+def _rows_times(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a @ b for a of 2 rows or more, by blocks of at least 2 of a's rows small enough for one thread
+    (GEMM_MAX_MADDS). A row's result does not depend on the other rows of the product as long as
+    there are at least two (a single row takes BLAS's matrix-vector path, whose last bits differ):
+    so each row gets the value the one product gives."""
+    m = a.shape[0]
+    per = max(2, GEMM_MAX_MADDS // max(1, b.shape[0] * b.shape[1]))
+    if m <= per:
+        return a @ b
+    k = -(-m // per)                    # blocks of even size, every one of 2 rows or more
+    cuts = [m * i // k for i in range(k + 1)]
+    return np.concatenate([a[i:j] @ b for i, j in zip(cuts, cuts[1:])])
+
+
 def mesh_support(verts: np.ndarray, pos: np.ndarray, mat: np.ndarray, floor_z: float, centre: bool = True):
     """(lowest point (n, 3), centre of support (n, 3)) of a mesh foot on a horizontal floor.
 
@@ -120,12 +145,12 @@ def mesh_support(verts: np.ndarray, pos: np.ndarray, mat: np.ndarray, floor_z: f
     lowest point twice; the foot-force sensors give the load without it).
     """
     r = mat.reshape(-1, 3, 3)
-    z = pos[:, 2:3] + r[:, 2, :] @ verts.T             # (n, V) world z of every vertex: one GEMM
+    z = pos[:, 2:3] + _rows_times(r[:, 2, :], verts.T)  # (n, V) world z of every vertex: GEMMs
     low_v = verts[np.argmin(z, axis=1)]
     if centre:
         depth = np.maximum(floor_z - z, 0.0)
         w = depth.sum(axis=1, keepdims=True)
-        cop_v = np.where(w > 0, (depth @ verts) / np.where(w > 0, w, 1.0), low_v)
+        cop_v = np.where(w > 0, _rows_times(depth, verts) / np.where(w > 0, w, 1.0), low_v)
     else:
         cop_v = low_v   # one product for both, so the lowest point is the same to the last bit
     pts = pos[:, :, None] + r @ np.stack([low_v, cop_v], axis=2)   # (n, 3, 2)
@@ -195,18 +220,22 @@ class GaitProbe:
 
         self._foot_sizes = np.stack(self.sizes)
 
-    def gather(self, fields: dict, ids=None) -> dict:
-        """The rows of the MjData fields (nsim, ...) that sample() needs, for the rollouts ids."""
+    def gather(self, fields: dict, ids=None, load_from_sensors: bool = False) -> dict:
+        """The rows of the MjData fields (nsim, ...) that sample() needs, for the rollouts ids.
+
+        load_from_sensors: sample() will be given the sensordata and the model has the foot-force
+        sensors, so the root's constraint force (the load's fallback) is not gathered."""
         ids = slice(None) if ids is None else np.asarray(ids)
 
         def rows(name, idx, width):
             a = fields[name]
             a = a.reshape(a.shape[0], -1, width)
-            return a[ids][:, idx] if isinstance(ids, slice) else a[np.ix_(ids, idx)]
+            return a[ids][:, idx] if isinstance(ids, slice) else a[ids[:, None], idx]
 
         out = {"foot_pos": rows("geom_xpos", self._feet, 3), "foot_mat": rows("geom_xmat", self._feet, 9),
-               "body_pos": rows("xpos", self._bodies, 3), "body_mat": rows("xmat", self._bodies, 9),
-               "root_frc": fields["qfrc_constraint"][ids, self.root_dof:self.root_dof + 6]}
+               "body_pos": rows("xpos", self._bodies, 3), "body_mat": rows("xmat", self._bodies, 9)}
+        if not (load_from_sensors and self.force_adr is not None):
+            out["root_frc"] = fields["qfrc_constraint"][ids, self.root_dof:self.root_dof + 6]
         if self._sites.size:
             out["site_pos"] = rows("site_xpos", self._sites, 3)
         return out
@@ -315,7 +344,10 @@ def gait_check_metrics(*, clear, loop_violation, share_r, load_n, roll, pitch, c
     s0, s_end = k_m0 * sub, k_end * sub
     ts = np.arange(contact.shape[1] - 1)[None, :]
     win = (ts >= s0) & (ts + 1 < s_end[:, None])
-    changes = ((contact[:, 1:] != contact[:, :-1]) & win[:, :, None]).sum(axis=1)     # (n, 2)
+    changes = np.zeros((n, 2), dtype=np.int64)          # per foot, on its own contiguous (n, T) trace: fast
+    for foot in range(2):
+        c = np.ascontiguousarray(contact[:, :, foot])
+        changes[:, foot] = np.count_nonzero((c[:, 1:] != c[:, :-1]) & win, axis=1)
     periods = np.maximum(s_end - s0, 1) * (dtc / sub) * f
     per_stride = np.where(has, changes.max(axis=1) / periods, np.nan)
 
@@ -338,10 +370,11 @@ def gait_check_metrics(*, clear, loop_violation, share_r, load_n, roll, pitch, c
 
 
 def add_foot_force_sensors(spec, foot_geoms=("foot_l", "foot_r"), floor_geom: str = "floor") -> None:
-    """Add the FORCE_SENSORS to an MjSpec: per foot, the net world-frame force of its floor contacts."""
+    """Add the FORCE_SENSORS to an MjSpec: per foot, the net world-frame force of its floor contacts and
+    their force-weighted centre (the centre of pressure, at COP_OFFSET)."""
     import mujoco
 
     for name, foot in zip(FORCE_SENSORS, foot_geoms):
         spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_GEOM,
                         objname=floor_geom, reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=foot,
-                        intprm=[1 << 1, 3, 1])   # data = force, reduce = netforce, num = 1
+                        intprm=[(1 << 1) | (1 << 4), 3, 1])   # data = force + pos, reduce = netforce, num = 1
