@@ -87,6 +87,10 @@ def _model(config: str, mu: float, variant: str = "default"):
 
 
 def _limit_threads() -> None:
+    """One BLAS/OpenMP thread per worker (the workers are the parallelism). A spawned worker has
+    imported numpy, and with it OpenBLAS, before its initializer runs, so the parent sets this
+    before it starts the pool and the workers inherit it; the initializer sets it again for a
+    worker started some other way."""
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
 
@@ -279,6 +283,7 @@ class ProcessBackend(_Backend):
         from concurrent.futures import ProcessPoolExecutor
 
         self.workers = workers
+        _limit_threads()         # inherited by the spawned workers, before their numpy loads
         self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
                                         initializer=init_worker, initargs=(evaluator, os.getpid()))
 
