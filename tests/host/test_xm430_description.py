@@ -19,6 +19,7 @@ from pengu.errors import XM430DescriptionError
 from pengu.protocol.xm430 import XM430_PATH, load_xm430, parse_xm430
 from pengu.servo.xm430 import control_table as ct
 from pengu.servo.xm430 import generated as gen
+from repo_files import code_sources, python_code
 
 ROOT = Path(__file__).resolve().parents[2]
 GEN_HEADER = ROOT / "firmware" / "include" / "pengu" / "xm430_gen.h"
@@ -192,21 +193,6 @@ CPP_COPY = re.compile(r"\b(kAddr(?!Min\b|Max\b)\w+\s*=\s*\d|kTicksPerRev\s*=\s*\
 CPP_TICKS = re.compile(r"(?<![\w.])(4096|2048)(\.0f?)?(?!\d)")
 
 
-def python_code(source: str) -> str:
-    """Python source without comments and without strings that hold prose (any whitespace)."""
-    import io
-    import tokenize
-
-    lines: dict[int, list[str]] = {}
-    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
-        if tok.type == tokenize.COMMENT or (tok.type == tokenize.STRING and any(c.isspace() for c in tok.string)):
-            continue
-        if tok.type in (tokenize.NL, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT, tokenize.ENDMARKER):
-            continue
-        lines.setdefault(tok.start[0], []).append(tok.string)
-    return "\n".join(" ".join(v) for _, v in sorted(lines.items()))
-
-
 def cpp_code(source: str) -> str:
     """C++ source without // and /* */ comments and string literals."""
     source = re.sub(r"/\*.*?\*/", " ", source, flags=re.S)
@@ -225,15 +211,8 @@ def xm430_copies(path: Path, text: str) -> list[str]:
     return found + [name for name, p in LITERAL_COPIES.items() if p.search(code)]
 
 
-def _sources():
-    for top in ("host/pengu", "sim/pengu_sim", "firmware", "tests/doubles", "docs/examples"):
-        for p in sorted((ROOT / top).rglob("*")):
-            if p.suffix in (".py", ".h", ".cpp") and p not in GENERATED_FILES and "__pycache__" not in p.parts:
-                yield p
-
-
 def test_no_hand_copy_of_an_xm430_value():
-    bad = {str(p.relative_to(ROOT)): c for p in _sources() if (c := xm430_copies(p, p.read_text(encoding="utf-8")))}
+    bad = {str(p.relative_to(ROOT)): c for p in code_sources(GENERATED_FILES) if (c := xm430_copies(p, p.read_text(encoding="utf-8")))}
     assert not bad, f"hand copies of XM430 values (import pengu.servo.xm430 / include pengu/xm430.h instead): {bad}"
 
 

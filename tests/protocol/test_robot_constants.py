@@ -27,6 +27,7 @@ from pengu.protocol import xm430_codegen as xcg
 from pengu.protocol.robot import ROBOT_PATH, RobotConstantsError, load_robot, parse_robot
 from pengu.protocol.schema import REPO_ROOT, load_schema
 from protocol_testlib import copy_protocol_tree, run_protocol
+from repo_files import code_sources, python_code
 
 SCHEMA = load_schema()
 ROBOT_TEXT = ROBOT_PATH.read_text(encoding="utf-8")
@@ -191,7 +192,7 @@ GENERATED_FILES = {REPO_ROOT / rcg.CPP_HEADER, REPO_ROOT / rcg.PY_MODULE}
 STUDY_HOME = REPO_ROOT / "host" / "pengu" / "study.py"
 _CFG = r"""["']C[1-6]["']"""
 #: Values of a robot or study constant, written as a literal in code (comments and prose strings
-#: are not code: ``code_text``). Each names its one home.
+#: are not code: ``repo_files.python_code``). Each names its one home.
 LITERAL_COPIES = {
     "the total mass 2.29 kg (pengu.study.TOTAL_MASS_KG)": re.compile(r"(?<![\w.])2\.29(?!\d)"),
     "a configuration's gait (pengu.study.CONFIGURATIONS)": re.compile(_CFG + r"""\s*[:,]\s*["'][UR]["']"""),
@@ -204,25 +205,6 @@ LITERAL_COPIES = {
 }
 
 
-def code_text(source: str) -> str:
-    """Python source without its comments and without strings that hold prose (any whitespace):
-    names and short keys such as "C1" stay. Lines are kept apart."""
-    import io
-    import tokenize
-
-    lines: dict[int, list[str]] = {}
-    try:
-        for tok in tokenize.generate_tokens(io.StringIO(source).readline):
-            if tok.type == tokenize.COMMENT or (tok.type == tokenize.STRING and any(c.isspace() for c in tok.string)):
-                continue
-            if tok.type in (tokenize.NL, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT, tokenize.ENDMARKER):
-                continue
-            lines.setdefault(tok.start[0], []).append(tok.string)
-    except (tokenize.TokenError, IndentationError):
-        return source
-    return "\n".join(" ".join(toks) for _, toks in sorted(lines.items()))
-
-
 def hand_copies(path: Path, text: str) -> list[str]:
     """The hand copies of a robot constant in one source file ("" when none)."""
     found = []
@@ -232,22 +214,15 @@ def hand_copies(path: Path, text: str) -> list[str]:
         found += [f"{m.group(1)} = …" for m in PY_COPY.finditer(text)]
         found += [p.pattern for p in PY_SNIPPETS if p.search(text)]
         if path != STUDY_HOME:
-            code = code_text(text)
+            code = python_code(text)
             found += [name for name, p in LITERAL_COPIES.items() if p.search(code)]
     elif path.suffix in (".h", ".cpp"):
         found += [m.group(1) for m in CPP_COPY.finditer(text)]
     return found
 
 
-def sources():
-    for top in ("host/pengu", "sim/pengu_sim", "firmware", "tests/doubles", "docs/examples"):
-        for p in sorted((REPO_ROOT / top).rglob("*")):
-            if p.suffix in (".py", ".h", ".cpp") and p not in GENERATED_FILES and "__pycache__" not in p.parts:
-                yield p
-
-
 def test_no_hand_copy_of_a_robot_constant():
-    bad = {str(p.relative_to(REPO_ROOT)): c for p in sources() if (c := hand_copies(p, p.read_text(encoding="utf-8")))}
+    bad = {str(p.relative_to(REPO_ROOT)): c for p in code_sources(GENERATED_FILES) if (c := hand_copies(p, p.read_text(encoding="utf-8")))}
     assert not bad, f"hand copies of robot constants (import pengu.constants / robot_gen.h instead): {bad}"
 
 
