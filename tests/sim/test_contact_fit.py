@@ -154,7 +154,7 @@ def test_contact_params_parse_and_set_the_model():
             ("dampratio", 0.8, lambda m, i: m.pair_solref[i][1] == 0.8),
             ("torsional", 0.02, lambda m, i: m.pair_friction[i][2] == pytest.approx(0.02 * 0.15)),
             ("solimp", 0.004, lambda m, i: m.pair_solimp[i][2] == 0.004)):
-        model = build_rollout_model("C4", 0.15, **contact.contact_model_kwargs(0.15, param, value))
+        model = build_rollout_model("C4", 0.15, **contact.contact_model_kwargs(param, value))
         default = build_rollout_model("C4", 0.15)
         for name in ("foot_l_floor", "foot_r_floor"):
             i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_PAIR, name)
@@ -199,7 +199,7 @@ def test_known_answer_damping_ratio_profile(tmp_path):
     from pengu_sim.runner import build_rollout_model
 
     truth = 1.0
-    model = build_rollout_model("C4", TRUE_MU, **contact.contact_model_kwargs(TRUE_MU, "dampratio", truth))
+    model = build_rollout_model("C4", TRUE_MU, **contact.contact_model_kwargs("dampratio", truth))
     paths = []
     for i, (f, ph) in enumerate(GAITS):
         p = tmp_path / f"c4_damp_{i}.c3d"

@@ -244,7 +244,7 @@ def test_feet_under_hips_give_the_high_com_more_single_support():
 def test_a_fit_parameter_file_is_a_variant_named_by_its_content(tmp_path):
     """`--variant FILE`: the identified servo numbers replace the XML's; the name carries the file's
     hash so that a changed file is refused; a delay (not a model field) is refused."""
-    from pengu_sim.model.variants import servo_file_variant
+    from pengu_sim.model.variants import fit_file_variant
     from pengu_sim.sysid.servo import ServoParams
 
     nominal = ServoParams.from_model(build_model("C6", 0.1))
@@ -265,6 +265,6 @@ def test_a_fit_parameter_file_is_a_variant_named_by_its_content(tmp_path):
         get_variant(v.name)
     fitted.perturbed(delay_s=0.008).save(path)
     with pytest.raises(InvalidValue, match="delay_s 0.008"):
-        servo_file_variant(str(path))
+        fit_file_variant(str(path))
     with pytest.raises(InvalidValue, match="no such parameter file"):
         get_variant(str(tmp_path / "missing.json"))

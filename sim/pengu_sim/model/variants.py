@@ -185,7 +185,7 @@ def get_variant(variant: "str | Variant | None") -> Variant:
         return VARIANTS[key]
     text = str(variant).strip()
     if text.lower().endswith(".json") or FILE_HASH_SEP in text:
-        return servo_file_variant(text)
+        return fit_file_variant(text)
     raise InvalidValue(f"unknown model variant {variant!r}; one of {', '.join(VARIANTS)}, "
                        "or a servo or contact parameter file of `pengu sim fit` (FILE.json)")
 
@@ -195,7 +195,7 @@ def get_variant(variant: "str | Variant | None") -> Variant:
 FILE_HASH_SEP = "@"
 
 
-def servo_file_variant(ref: str) -> Variant:
+def fit_file_variant(ref: str) -> Variant:
     """The variant of a `pengu sim fit` parameter file. A servo file: the identified kp, damping,
     armature, frictionloss and torque limit per joint replace the XML's (docs/sim-to-real.md). A
     contact file (pengu_sim.model.contact_params): the contact parameters its profiles determined.

@@ -86,7 +86,7 @@ def _model(config: str, mu: float, variant: str = "default"):
     return _MODEL_CACHE[key]
 
 
-def _limit_threads() -> None:
+def limit_threads() -> None:
     """One BLAS/OpenMP thread per worker (the workers are the parallelism). A spawned worker has
     imported numpy, and with it OpenBLAS, before its initializer runs, so the parent sets this
     before it starts the pool and the workers inherit it; the initializer sets it again for a
@@ -98,7 +98,7 @@ def _limit_threads() -> None:
 def init_worker(evaluator: str, driver_pid: int | None = None) -> None:
     if driver_pid is not None:
         tie_to_parent(driver_pid)
-    _limit_threads()
+    limit_threads()
     ev.resolve(evaluator)
 
 
@@ -283,7 +283,7 @@ class ProcessBackend(_Backend):
         from concurrent.futures import ProcessPoolExecutor
 
         self.workers = workers
-        _limit_threads()         # inherited by the spawned workers, before their numpy loads
+        limit_threads()         # inherited by the spawned workers, before their numpy loads
         self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
                                         initializer=init_worker, initargs=(evaluator, os.getpid()))
 

@@ -147,8 +147,8 @@ def load_trial(path: str) -> WalkingTrial:
     return WalkingTrial(str(path), config, gait, stats)
 
 
-def contact_model_kwargs(mu: float, param: str | None = None, value: float | None = None) -> dict:
-    """build_spec arguments for the model at μ with one profiled parameter (PROFILE_PARAMS) set."""
+def contact_model_kwargs(param: str | None = None, value: float | None = None) -> dict:
+    """build_spec arguments for the model with one profiled parameter (PROFILE_PARAMS) set."""
     from pengu_sim.model.variants import Variant
 
     if param is None:
@@ -301,7 +301,7 @@ def profile_param(trials: list[WalkingTrial], param: str, mu: float, *, seeds=(1
                     | {spec.model_value})
     t0, c0 = time.perf_counter(), time.process_time()
     with tempfile.TemporaryDirectory(prefix="pengu-contact-profile-") as tmp:
-        c = np.array([chi2(trials, simulate_stats(trials, mu, seeds, Path(tmp), contact_model_kwargs(mu, param, v)),
+        c = np.array([chi2(trials, simulate_stats(trials, mu, seeds, Path(tmp), contact_model_kwargs(param, v)),
                            floor_sd) for v in values])
     x = np.array(values)
     best = int(np.argmin(c))
