@@ -235,6 +235,8 @@ def test_friction_stiff_sets_the_friction_rows_solref_on_an_elliptic_cone():
     (dict(cone="elliptic", friction_solref=(0.0, 1.0)), "friction_solref"),
     (dict(torsional_patch_m=0.0), "torsional_patch_m 0.0: a length in"),
     (dict(contact_solimp_width_m=float("nan")), "contact_solimp_width_m nan: a length in"),
+    (dict(rolling_patch_m=0.0), "rolling_patch_m 0.0: a length in"),
+    (dict(rolling_patch_m=0.5), "rolling_patch_m 0.5: a length in"),
 ])
 def test_alternative_fields_refuse_bad_values(kwargs, fragment):
     with pytest.raises(InvalidValue, match=fragment):
@@ -294,3 +296,43 @@ def test_noslip_variant_changes_only_the_noslip_iterations():
         Variant("x", "x", noslip_iterations=101)
     with pytest.raises(InvalidValue, match=r"noslip_iterations 2\.5"):
         Variant("x", "x", noslip_iterations=2.5)
+
+
+def test_feet_under_hips_patch_resists_rolling_with_the_patch():
+    """The contact patch's resistance to rolling: condim 6 with the roll coefficients set to the
+    patch (0.01 m) at every mu, on the elliptic cone at 0.018 s; the default keeps condim 4."""
+    import mujoco
+
+    for mu in (0.1, 0.5):
+        m = build_model("C6", mu, variant="feet-under-hips-patch")
+        assert int(m.opt.cone) == int(mujoco.mjtCone.mjCONE_ELLIPTIC)
+        for i in range(m.npair):
+            assert int(m.pair_dim[i]) == 6
+            assert tuple(m.pair_friction[i][:2]) == (mu, mu)
+            assert tuple(m.pair_friction[i][3:]) == (0.01, 0.01)
+            assert m.pair_solref[i][0] == pytest.approx(0.018)
+        assert m.geom_type[m.geom("foot_l").id] == mujoco.mjtGeom.mjGEOM_ELLIPSOID
+    base = build_model("C6", 0.1)
+    assert all(int(d) == 4 for d in base.pair_dim) and base.pair_friction[0][3] == pytest.approx(1e-4)
+    assert "feet-under-hips-patch" not in STANDARD_SET
+
+
+def test_feet_under_hips_patch_low_com_shuffles_high_com_steps():
+    """README "Feet under the hips, with the contact patch": C1 stays in double support on every
+    gait tried, C6 stands on at least one of them with real steps (>= 3 mm clearance median,
+    <= 4 contact changes per foot per stride) and single support of at least half the cycle
+    (measured at hip phase 0/30/330 deg, A_leg 70 deg, seed 0: C1 single support 0.04-0.14,
+    C6 0.38-0.75, all standing). A fall of C6 at the margin on another machine leaves one
+    standing gait of three."""
+    from pengu_sim.runner import rollout_batch
+
+    rows = {}
+    for cfg in ("C1", "C6"):
+        rows[cfg] = rollout_batch(cfg, 0.1, f_hz=[1.6] * 3, hip_phase_deg=[0.0, 30.0, 330.0], leg_amp_deg=[70.0] * 3,
+                                  hip_amp_deg=[12.0] * 3, hip_offset_deg=[30.0] * 3,
+                                  variant="feet-under-hips-patch", early_stop=False)
+    c1, c6 = rows["C1"], rows["C6"]
+    assert not c1["fell"].any() and (c1["single_support_frac"] < 0.3).all(), c1["single_support_frac"]
+    steps = (~c6["fell"]) & (c6["single_support_frac"] >= 0.5) & (c6["clear_med_m"] >= 0.003) \
+        & (c6["contact_changes_per_stride"] <= 4)
+    assert steps.any(), (c6["fell"], c6["single_support_frac"], c6["clear_med_m"], c6["contact_changes_per_stride"])

@@ -63,7 +63,7 @@ FOOT_PAIRS = ("foot_l_floor", "foot_r_floor")
 # resists spinning with (2/3)·mu·N·a; a ~15 mm patch under the robot's weight
 # gives 0.01 m per unit mu (README "Contact"), so spin friction scales with mu.
 TORSIONAL_PATCH_M = 0.01
-ROLLING_FRICTION_M = 1e-4     # unused by condim 4, kept small
+ROLLING_FRICTION_M = 1e-4     # unused by condim 4, kept small (a variant's rolling_patch_m replaces it)
 
 
 def torsional_friction_m(mu: float) -> float:
@@ -99,9 +99,10 @@ def build_spec(config: "str | Config", mu: float, *, torsional_m: float | None =
         spin = var.torsional_patch_m * mu
     else:
         spin = torsional_friction_m(mu)
+    roll = ROLLING_FRICTION_M if var.rolling_patch_m is None else var.rolling_patch_m
     for name in FOOT_PAIRS:
         pair = spec.pair(name)
-        pair.friction = [mu, mu, spin, ROLLING_FRICTION_M, ROLLING_FRICTION_M]
+        pair.friction = [mu, mu, spin, roll, roll]
         if contact_timeconst_s is not None:
             pair.solref = [contact_timeconst_s, pair.solref[1]]
 

@@ -75,6 +75,9 @@ class Variant:
     friction_solref: tuple | None = None       # pair solreffriction (time constant s, damping ratio); elliptic only
     torsional_patch_m: float | None = None     # spin friction = this × μ (None: the model's TORSIONAL_PATCH_M)
     contact_solimp_width_m: float | None = None   # foot-floor solimp width (None: MuJoCo's 0.001 m)
+    #: the contact patch's resistance to rolling (m): condim 6, roll torque <= this x normal force
+    #: (None: condim 4, no rolling resistance); README "Feet under the hips, with the contact patch"
+    rolling_patch_m: float | None = None
     #: identified servos (a `pengu sim fit` parameter file): per joint in JOINTS order, the tuple
     #: (kp N·m/rad, damping N·m·s/rad, armature kg·m², frictionloss N·m, torque limit N·m); None = the XML's
     servo_table: tuple | None = None
@@ -100,7 +103,7 @@ class Variant:
                                f"[-{MAX_FOOT_INWARD_M}, {MAX_FOOT_INWARD_M}] m")
         if self.feet == "soles" and (axes != ELLIPSOID_FOOT_SEMI_AXES_M or self.foot_inward_m):
             raise InvalidValue(f"variant {self.name}: foot_semi_axes_m and foot_inward_m apply to feet='ellipsoids'")
-        for name in ("torsional_patch_m", "contact_solimp_width_m"):
+        for name in ("torsional_patch_m", "contact_solimp_width_m", "rolling_patch_m"):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and 0.0 < v <= 0.1):
                 raise InvalidValue(f"variant {self.name}: {name} {v}: a length in (0, 0.1] m")
@@ -186,6 +189,10 @@ _ALTERNATIVES = [
                                "meeting under the COM", feet="ellipsoids"),
     Variant("feet-under-hips-in5mm", "feet-under-hips with each foot 5 mm inward of its hip",
             feet="ellipsoids", foot_inward_m=0.005),
+    Variant("feet-under-hips-patch", "feet-under-hips on the elliptic cone at the sinking of the default floor "
+                                     "(solref 0.018 s) with the contact patch's resistance to rolling "
+                                     "(condim 6, 0.01 m: a 20 mm wide patch)", feet="ellipsoids",
+            cone="elliptic", contact_timeconst_s=0.018, rolling_patch_m=0.01),
     Variant("friction-stiff", "elliptic cone with a stiff frictional constraint (solreffriction 0.005 s, 1): "
                               "the soft contact's tangential creep removed", cone="elliptic",
             friction_solref=(0.005, 1.0)),
@@ -314,6 +321,9 @@ def apply_variant(spec, variant: Variant) -> None:
             imp = list(spec.pair(name).solimp)
             imp[2] = variant.contact_solimp_width_m
             spec.pair(name).solimp = imp
+    if variant.rolling_patch_m is not None:
+        for name in FOOT_PAIRS:   # the coefficients themselves are set with mu (build_spec)
+            spec.pair(name).condim = 6
     if variant.feet == "ellipsoids":
         _ellipsoid_feet(spec, variant)
     if variant.sole_lateral_shift_m:
