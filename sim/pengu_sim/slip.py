@@ -27,8 +27,15 @@ centre of pressure in one):
   frame, whose tangents on the floor plane are the world x and y axes:
   checked on the model's contacts), so that a slide along a diagonal of the
   pyramid counts as sliding. The torsional (spin) friction of condim 4 is
-  not in the test: a sole spinning at its torsional limit and sliding a
-  little counts as creep.
+  not in the test on the soles: a sole spinning at its torsional limit and
+  sliding a little counts as creep. On feet that touch the floor at one
+  point (an ellipsoid) with the elliptic cone, the cone bounds the sliding
+  force, the spin torque and (condim 6) the rolling torque together,
+  ‖(f_t/μ, τ_spin/μ_spin, τ_roll/μ_roll)‖ ≤ f_n, so there the test uses that
+  norm, from the foot's contact torque (sensors ``TORQUE_SENSORS``, added to
+  such models only: the contact torque about the one contact point is its
+  friction torque; with several contact points it is not, so the soles keep
+  the force test).
 
 Columns (per foot per stride: both feet's sums / 2 / the window's gait
 periods, window × f; NaN without a window): ``stance_slide_m_per_stride``,
@@ -47,6 +54,22 @@ FEET = ("foot_l", "foot_r")
 #: per foot: the foot site's linear and angular velocity (the centre of pressure is the foot-force
 #: sensor's, pengu_sim.gait_check.FORCE_SENSORS)
 SLIP_SENSORS = tuple(f"{f}_{k}" for f in FEET for k in ("linvel", "angvel"))
+#: per foot, on one-point feet with the elliptic cone and condim > 3 only: the net contact torque
+TORQUE_SENSORS = tuple(f"{f}_ctorque" for f in FEET)
+
+
+def _cone_has_torques(spec) -> bool:
+    """Whether the spec's foot contacts put friction torques in an elliptic cone at one point per foot."""
+    import mujoco
+
+    from pengu_sim.model import FOOT_PAIRS
+
+    if int(spec.option.cone) != int(mujoco.mjtCone.mjCONE_ELLIPTIC):
+        return False
+    pairs = [spec.pair(p) for p in FOOT_PAIRS]
+    if not all(pairs) or any(p.condim <= 3 for p in pairs):
+        return False
+    return all(spec.geom(g).type != mujoco.mjtGeom.mjGEOM_MESH for g in FEET)
 
 
 def add_slip_sensors(spec, floor_geom: str = "floor") -> None:
@@ -63,6 +86,11 @@ def add_slip_sensors(spec, floor_geom: str = "floor") -> None:
                         objtype=mujoco.mjtObj.mjOBJ_SITE, objname=foot)
         spec.add_sensor(name=f"{foot}_angvel", type=mujoco.mjtSensor.mjSENS_FRAMEANGVEL,
                         objtype=mujoco.mjtObj.mjOBJ_SITE, objname=foot)
+    if _cone_has_torques(spec):
+        for name, foot in zip(TORQUE_SENSORS, FEET):
+            spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_GEOM,
+                            objname=floor_geom, reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=foot,
+                            intprm=[1 << 2, 3, 1])   # data = torque, reduce = netforce, num = 1
 
 
 class SlipMeter:
@@ -90,6 +118,15 @@ class SlipMeter:
         self.ang = np.array([adr(f"{f}_angvel") for f in FEET])
         self.site = np.array([layout.foot_l_pos, layout.foot_r_pos])
         self.elliptic = int(model.opt.cone) == int(mujoco.mjtCone.mjCONE_ELLIPTIC)
+        self.torque = (np.array([adr(s) for s in TORQUE_SENSORS]) if all(s in names for s in TORQUE_SENSORS)
+                       else None)
+        if self.torque is not None:   # the cone's weights of the spin and rolling torques (pair friction)
+            from pengu_sim.model import FOOT_PAIRS
+
+            fr = np.array([model.pair_friction[model.pair(p).id] for p in FOOT_PAIRS])
+            self.spin_w = 1.0 / fr[:, 2]
+            self.roll_w = np.where(np.array([int(model.pair_dim[model.pair(p).id]) for p in FOOT_PAIRS]) >= 6,
+                                   1.0 / fr[:, 3], 0.0)
         root = int(model.jnt_bodyid[0])
         weight = float(model.body_subtreemass[root]) * float(-model.opt.gravity[2])
         self.min_load_n = STANCE_LOAD_FRAC * weight
@@ -108,7 +145,13 @@ class SlipMeter:
         f, cop, site, w, v = (g[:, :, :, k] for k in range(5))
         fn = f[..., 2]
         ft = np.hypot(f[..., 0], f[..., 1]) if self.elliptic else np.abs(f[..., 0]) + np.abs(f[..., 1])
-        at_limit = ft >= (1.0 - LIMIT_EPS) * self.mu * fn
+        if self.torque is None:
+            at_limit = ft >= (1.0 - LIMIT_EPS) * self.mu * fn
+        else:   # one contact point per foot on the elliptic cone: its whole cone (module doc)
+            tq = rec[:, :, (self.torque[:, None] + np.arange(3)).ravel()].reshape(g.shape[0], g.shape[1], 2, 3)
+            cone = np.sqrt((ft / self.mu) ** 2 + (self.spin_w * tq[..., 2]) ** 2
+                           + (self.roll_w * np.hypot(tq[..., 0], tq[..., 1])) ** 2)
+            at_limit = cone >= (1.0 - LIMIT_EPS) * fn
         r = cop - site
         vx = v[..., 0] + w[..., 1] * r[..., 2] - w[..., 2] * r[..., 1]
         vy = v[..., 1] + w[..., 2] * r[..., 0] - w[..., 0] * r[..., 2]

@@ -179,6 +179,34 @@ def test_slip_meter_classifies_and_measures_travel():
     assert m2.slide[0, 0] > 0 and m2.creep[0, 0] == 0
 
 
+def test_slip_meter_on_one_point_feet_uses_the_whole_elliptic_cone():
+    """On feet-under-hips-patch (one contact per foot, elliptic cone, condim 6) the limit test is
+    ||(f_t/mu, tau_spin/mu_spin, tau_roll/mu_roll)|| >= (1 - eps) f_n: a foot whose rolling torque
+    uses the cone slides with little tangential force; the soles' models carry no torque sensors."""
+    from pengu_sim.runner import build_rollout_model
+    from pengu_sim.sensors import SensorLayout
+    from pengu_sim.slip import TORQUE_SENSORS, SlipMeter
+
+    mu, fn = 0.1, 20.0
+    m = build_rollout_model("C6", mu, variant="feet-under-hips-patch")
+    meter = SlipMeter(m, SensorLayout(m), 3, mu)
+    assert meter.ok and meter.elliptic and meter.torque is not None
+    rec = np.zeros((3, 10, m.nsensordata))
+    rec[:, :, meter.force[0] + 2] = fn
+    rec[:, :, meter.lin[0] + 1] = 0.02                                       # 0.02 m/s sideways
+    rec[:, :, meter.force[0] + 1] = 0.3 * mu * fn                            # tangential force 0.3 mu f_n
+    rec[0, :, meter.torque[0]] = 0.99 * 0.01 * fn                            # rolling at the patch's limit
+    rec[1, :, meter.torque[0] + 2] = 0.99 * m.pair_friction[0][2] * fn       # spinning at its limit
+    meter.add(rec, np.arange(3), 0.001)                                      # row 2: neither: creep
+    assert meter.slide[0, 0] > 0 and meter.creep[0, 0] == 0
+    assert meter.slide[1, 0] > 0 and meter.creep[1, 0] == 0
+    assert meter.creep[2, 0] == pytest.approx(0.02 * 0.01) and meter.slide[2, 0] == 0
+    for variant in (None, "cone-elliptic", "feet-under-hips"):              # meshes or pyramidal: no torques
+        mm = build_rollout_model("C6", mu, variant=variant)
+        assert not any(mm.sensor(i).name in TORQUE_SENSORS for i in range(mm.nsensor))
+        assert SlipMeter(mm, SensorLayout(mm), 1, mu).torque is None
+
+
 def test_run_json_has_the_variant_slip_and_power():
     from pengu.cli.main import cli as main
 

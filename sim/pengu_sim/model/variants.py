@@ -63,6 +63,7 @@ class Variant:
     contact_timeconst_s: float = DEFAULT_TIMECONST_S   # foot-floor solref time constant
     contact_dampratio: float = DEFAULT_DAMPRATIO       # foot-floor solref damping ratio
     sole_radius_scale: float = 1.0             # both sole radii (0.55 m sideways, 0.36 m fore-aft) × this
+                                               # (ellipsoid feet: both curvature radii × this)
     sole_lateral_shift_m: float = 0.0          # each sole moved this far outward (+) / inward (−), shape unchanged
     stall_torque_nm: float = DEFAULT_STALL_TORQUE_NM    # servo torque clamp
     no_load_speed_rad_s: float = DEFAULT_NO_LOAD_RAD_S  # servo damping = stall torque / this
@@ -306,7 +307,7 @@ def apply_variant(spec, variant: Variant) -> None:
             act.forcerange = [-torque, torque]
             jnt = spec.joint(joint)
             jnt.damping[0], jnt.armature, jnt.frictionloss = damping, armature, frictionloss
-    if variant.sole_radius_scale != 1.0:
+    if variant.sole_radius_scale != 1.0 and variant.feet == "soles":   # ellipsoids: _ellipsoid_feet
         for side in ("l", "r"):
             verts = feet.sole_vertices(side, feet.SOLE_RADIUS_LATERAL_M * variant.sole_radius_scale,
                                        feet.SOLE_RADIUS_FORE_AFT_M * variant.sole_radius_scale)
@@ -336,12 +337,15 @@ def apply_variant(spec, variant: Variant) -> None:
 
 def _ellipsoid_feet(spec, variant: Variant) -> None:
     """Replace each sole by an ellipsoid whose lowest point is where the sole's was below the shin
-    (0.070 m below the slider pin), centred under the hip (foot_inward_m inward of it)."""
+    (0.070 m below the slider pin), centred under the hip (foot_inward_m inward of it).
+    sole_radius_scale scales both curvature radii at the lowest point (a_x²/a_z, a_y²/a_z) by
+    dividing the vertical semi-axis, so the footprint stays, as the soles' outline does."""
     import mujoco
 
     from pengu_sim.model.feet import FOOT_BELOW_PIN_M
 
     ax, ay, az = (float(a) for a in variant.foot_semi_axes_m)
+    az /= variant.sole_radius_scale
     for side, inward_y in (("l", -1.0), ("r", 1.0)):     # +y is the left side: inward is -y for the left foot
         y = inward_y * variant.foot_inward_m
         for geom in (spec.geom(f"foot_{side}"), spec.geom(f"foot_{side}_visual")):
