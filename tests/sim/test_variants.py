@@ -364,3 +364,25 @@ def test_feet_under_hips_patch_low_com_shuffles_high_com_steps():
     steps = (~c6["fell"]) & (c6["single_support_frac"] >= 0.5) & (c6["clear_med_m"] >= 0.003) \
         & (c6["contact_changes_per_stride"] <= 4)
     assert steps.any(), (c6["fell"], c6["single_support_frac"], c6["clear_med_m"], c6["contact_changes_per_stride"])
+
+
+def test_sole_grid_variants_cut_the_same_surface_finer():
+    """sole-grid-20/40: more mesh vertices on the same sole surface (every vertex's height is the
+    surface's), nothing else; the default's mesh is the 10-point one."""
+    from pengu_sim.model import feet
+
+    base, fine = build_model("C1", 0.1), build_model("C1", 0.1, variant="sole-grid-40")
+    mid = feet.sole_mid_y_m()
+    for m, grid in ((base, 10), (fine, 40)):
+        g = m.geom("foot_l").id
+        mesh = int(m.geom_dataid[g])
+        assert m.mesh_vertnum[mesh] == len(feet.sole_vertices("l", grid=grid)), grid
+    assert fine.mesh_vertnum[int(fine.geom_dataid[fine.geom("foot_l").id])] > 10 * base.mesh_vertnum[0]
+    assert tuple(base.pair_friction[0]) == tuple(fine.pair_friction[0])
+    v = feet.sole_vertices("l", grid=40)
+    bottom = v[v[:, 2] < feet.SOLE_TOP_M - 1e-9]
+    for x, y, z in bottom[:: max(1, len(bottom) // 20)]:
+        assert z == pytest.approx(feet.sole_height_m(x, y + mid), abs=1e-6)
+    assert "sole-grid-40" not in STANDARD_SET
+    with pytest.raises(InvalidValue, match="sole_grid 1: an integer"):
+        Variant("x", "x", sole_grid=1)

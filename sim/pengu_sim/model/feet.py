@@ -60,18 +60,20 @@ def sole_height_m(x_m: float, y_m: float, radius_lateral_m: float | None = None,
 
 
 def sole_vertices(side: str, radius_lateral_m: float | None = None,
-                  radius_fore_aft_m: float | None = None) -> np.ndarray:
+                  radius_fore_aft_m: float | None = None, grid: int = GRID) -> np.ndarray:
     """(n, 3) vertices of the left ("l") or right ("r") sole in its mesh frame (m):
     origin at mid-width and mid-length, z = 0 at the sole's lowest point (the inner edge).
-    The radii default to the model's (sole_height_m)."""
+    The radii default to the model's (sole_height_m); grid: points per side of the cut."""
     if side not in ("l", "r"):
         raise InvalidValue(f"side {side!r}: 'l' or 'r'")
+    if not (isinstance(grid, int) and 2 <= grid <= 200):
+        raise InvalidValue(f"sole grid {grid!r}: an integer in [2, 200]")
     y_mid = sole_mid_y_m()
     pts = []
-    for y in np.linspace(SOLE_INNER_Y_M, SOLE_OUTER_Y_M, GRID):
+    for y in np.linspace(SOLE_INNER_Y_M, SOLE_OUTER_Y_M, grid):
         u = (y - SOLE_INNER_Y_M) / (SOLE_OUTER_Y_M - SOLE_INNER_Y_M)   # 0 inner edge .. 1 outer edge
         half_len = SOLE_HALF_LENGTH_M * math.sqrt(max(0.0, 1.0 - u * u))
-        for x in np.linspace(-half_len, half_len, GRID):
+        for x in np.linspace(-half_len, half_len, grid):
             pts.append((x, y - y_mid, sole_height_m(x, y, radius_lateral_m, radius_fore_aft_m)))
             pts.append((x, y - y_mid, SOLE_TOP_M))
     v = np.unique(np.round(np.array(pts), 7), axis=0)

@@ -29,6 +29,7 @@ from dataclasses import asdict, dataclass
 from pengu import constants, supply
 from pengu.errors import InvalidValue
 from pengu_sim import electrical
+from pengu_sim.model.feet import GRID as SOLE_GRID
 
 #: the model's own values (pengu.xml, scene.xml, feet.py; README.md)
 DEFAULT_TIMECONST_S = 0.03
@@ -65,6 +66,7 @@ class Variant:
     sole_radius_scale: float = 1.0             # both sole radii (0.55 m sideways, 0.36 m fore-aft) × this
                                                # (ellipsoid feet: both curvature radii × this)
     sole_lateral_shift_m: float = 0.0          # each sole moved this far outward (+) / inward (−), shape unchanged
+    sole_grid: int = SOLE_GRID                 # points per side of the sole mesh's cut (same surface)
     stall_torque_nm: float = DEFAULT_STALL_TORQUE_NM    # servo torque clamp
     no_load_speed_rad_s: float = DEFAULT_NO_LOAD_RAD_S  # servo damping = stall torque / this
     supply_v: float = DEFAULT_SUPPLY_V         # servo supply, for the electrical model (power_w, cot)
@@ -102,6 +104,8 @@ class Variant:
         if not (math.isfinite(self.foot_inward_m) and -MAX_FOOT_INWARD_M <= self.foot_inward_m <= MAX_FOOT_INWARD_M):
             raise InvalidValue(f"variant {self.name}: foot_inward_m {self.foot_inward_m} outside "
                                f"[-{MAX_FOOT_INWARD_M}, {MAX_FOOT_INWARD_M}] m")
+        if not (isinstance(self.sole_grid, int) and 2 <= self.sole_grid <= 200):
+            raise InvalidValue(f"variant {self.name}: sole_grid {self.sole_grid!r}: an integer in [2, 200]")
         if self.feet == "soles" and (axes != ELLIPSOID_FOOT_SEMI_AXES_M or self.foot_inward_m):
             raise InvalidValue(f"variant {self.name}: foot_semi_axes_m and foot_inward_m apply to feet='ellipsoids'")
         for name in ("torsional_patch_m", "contact_solimp_width_m", "rolling_patch_m"):
@@ -194,6 +198,10 @@ _ALTERNATIVES = [
                                      "(solref 0.018 s) with the contact patch's resistance to rolling "
                                      "(condim 6, 0.01 m: a 20 mm wide patch)", feet="ellipsoids",
             cone="elliptic", contact_timeconst_s=0.018, rolling_patch_m=0.01),
+    Variant("sole-grid-20", "the same sole surfaces cut at 20 instead of 10 points per side (finer facets)",
+            sole_grid=20),
+    Variant("sole-grid-40", "the same sole surfaces cut at 40 instead of 10 points per side (finer facets)",
+            sole_grid=40),
     Variant("friction-stiff", "elliptic cone with a stiff frictional constraint (solreffriction 0.005 s, 1): "
                               "the soft contact's tangential creep removed", cone="elliptic",
             friction_solref=(0.005, 1.0)),
@@ -307,10 +315,10 @@ def apply_variant(spec, variant: Variant) -> None:
             act.forcerange = [-torque, torque]
             jnt = spec.joint(joint)
             jnt.damping[0], jnt.armature, jnt.frictionloss = damping, armature, frictionloss
-    if variant.sole_radius_scale != 1.0 and variant.feet == "soles":   # ellipsoids: _ellipsoid_feet
-        for side in ("l", "r"):
+    if (variant.sole_radius_scale != 1.0 or variant.sole_grid != base.sole_grid) and variant.feet == "soles":
+        for side in ("l", "r"):   # (ellipsoid feet scale in _ellipsoid_feet)
             verts = feet.sole_vertices(side, feet.SOLE_RADIUS_LATERAL_M * variant.sole_radius_scale,
-                                       feet.SOLE_RADIUS_FORE_AFT_M * variant.sole_radius_scale)
+                                       feet.SOLE_RADIUS_FORE_AFT_M * variant.sole_radius_scale, variant.sole_grid)
             mesh = spec.mesh(f"foot_{side}")
             mesh.file = ""
             mesh.uservert = np.asarray(verts, dtype=np.float64).ravel().tolist()
