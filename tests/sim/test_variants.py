@@ -331,15 +331,20 @@ def test_feet_under_hips_patch_resists_rolling_with_the_patch():
     patch (0.01 m) at every mu, on the elliptic cone at 0.018 s; the default keeps condim 4."""
     import mujoco
 
-    for mu in (0.1, 0.5):
-        m = build_model("C6", mu, variant="feet-under-hips-patch")
+    for mu, name in ((0.1, "feet-under-hips-patch"), (0.5, "feet-under-hips-patch"),
+                     (0.1, "feet-under-hips-patch-deep")):
+        m = build_model("C6", mu, variant=name)
         assert int(m.opt.cone) == int(mujoco.mjtCone.mjCONE_ELLIPTIC)
         for i in range(m.npair):
             assert int(m.pair_dim[i]) == 6
             assert tuple(m.pair_friction[i][:2]) == (mu, mu)
             assert tuple(m.pair_friction[i][3:]) == (0.01, 0.01)
             assert m.pair_solref[i][0] == pytest.approx(0.018)
-        assert m.geom_type[m.geom("foot_l").id] == mujoco.mjtGeom.mjGEOM_ELLIPSOID
+        g = m.geom("foot_l").id
+        assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_ELLIPSOID
+        ax, ay, az = m.geom_size[g]
+        assert ax ** 2 / az == pytest.approx(0.36) and ay ** 2 / az == pytest.approx(0.09)   # radii at the bottom
+        assert az == pytest.approx(0.04 if name.endswith("deep") else 0.01)
     base = build_model("C6", 0.1)
     assert all(int(d) == 4 for d in base.pair_dim) and base.pair_friction[0][3] == pytest.approx(1e-4)
     assert "feet-under-hips-patch" not in STANDARD_SET

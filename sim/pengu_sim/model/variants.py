@@ -198,6 +198,10 @@ _ALTERNATIVES = [
                                      "(solref 0.018 s) with the contact patch's resistance to rolling "
                                      "(condim 6, 0.01 m: a 20 mm wide patch)", feet="ellipsoids",
             cone="elliptic", contact_timeconst_s=0.018, rolling_patch_m=0.01),
+    Variant("feet-under-hips-patch-deep", "feet-under-hips-patch with a deeper ellipsoid of the same curvature "
+                                          "radii at its lowest point (semi-axes 120 x 60 x 40 mm): the curvature "
+                                          "stays above the COM height further from the bottom", feet="ellipsoids",
+            foot_semi_axes_m=(0.12, 0.06, 0.04), cone="elliptic", contact_timeconst_s=0.018, rolling_patch_m=0.01),
     Variant("sole-grid-20", "the same sole surfaces cut at 20 instead of 10 points per side (finer facets)",
             sole_grid=20),
     Variant("sole-grid-40", "the same sole surfaces cut at 40 instead of 10 points per side (finer facets)",
