@@ -6,10 +6,13 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
+#include <nanobind/stl/optional.h>
 
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <optional>
+#include <string>
 #include <stdexcept>
 #include <vector>
 
@@ -160,11 +163,19 @@ public:
         for (auto& c : c_) c.handle(cmd);
     }
 
+    // ids: the instances to tick (None: all); the others keep their state and their goal_out rows.
+    // The runner ticks its live rollouts only: an ended rollout's controller is never read again.
     void tick(double t_s, In<float, -1, 4> quat, In<float, -1, 3> gyro, In<float, -1, 5> pos_rad,
-              Out<float, -1, 5> goal_out) {
+              Out<float, -1, 5> goal_out, std::optional<In<int64_t, -1>> ids) {
         const size_t n = c_.size();
         if (quat.shape(0) != n || gyro.shape(0) != n || pos_rad.shape(0) != n || goal_out.shape(0) != n)
             throw std::invalid_argument("tick: every array must have n rows");
+        const size_t m = ids ? ids->shape(0) : n;
+        const int64_t* idx = ids ? ids->data() : nullptr;
+        for (size_t r = 0; idx && r < m; ++r)
+            if (idx[r] < 0 || static_cast<size_t>(idx[r]) >= n)
+                throw std::invalid_argument("tick: id " + std::to_string(idx[r]) + " outside 0.." +
+                                            std::to_string(n - 1));
         const float* q = quat.data();
         const float* w = gyro.data();
         const float* p = pos_rad.data();
@@ -180,7 +191,8 @@ public:
             in.imu.ok = true;
             in.joints.bus_voltage_v = 0.0f;  // unknown: no battery model in the sweep
             ControlOutput out;
-            for (size_t i = 0; i < n; ++i) {
+            for (size_t r = 0; r < m; ++r) {
+                const size_t i = idx ? static_cast<size_t>(idx[r]) : r;
                 std::memcpy(in.imu.quat, q + 4 * i, sizeof in.imu.quat);
                 std::memcpy(in.imu.gyro_rad_s, w + 3 * i, sizeof in.imu.gyro_rad_s);
                 std::memcpy(in.joints.pos_rad, p + kNumJoints * i, sizeof in.joints.pos_rad);
@@ -443,7 +455,9 @@ static void bind_controller_batch(nb::module_& m) {
         .def("start", [](ControllerBatch& b) { b.send(kMsgStart); }, "Every instance: stand up, then walk.")
         .def("stop", [](ControllerBatch& b) { b.send(kMsgStop); })
         .def("tick", &ControllerBatch::tick, "t_s"_a, "quat"_a, "gyro"_a, "pos_rad"_a,
-             "goal_out"_a.noconvert(), "Tick every instance; writes goal_out[n, 5] (rad).")
+             "goal_out"_a.noconvert(), "ids"_a.noconvert() = nb::none(),
+             "Tick every instance, or those of ids (int64; the others are left as they are); writes their "
+             "rows of goal_out[n, 5] (rad).")
         .def_prop_ro("state", [](const ControllerBatch& b) { return b.gather<uint8_t>([](const Controller& c) { return c.state(); }); })
         .def_prop_ro("vel_clip_count", [](const ControllerBatch& b) { return b.gather<uint32_t>([](const Controller& c) { return c.vel_clip_count(); }); })
         .def_prop_ro("fault_flags", [](const ControllerBatch& b) { return b.gather<uint16_t>([](const Controller& c) { return c.fault_flags(); }); })

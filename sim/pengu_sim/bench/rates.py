@@ -70,8 +70,8 @@ class _RecordingBatch:
     def __getattr__(self, name):
         return getattr(self._batch, name)
 
-    def tick(self, t_s, quat, gyro, pos_rad, goal_out) -> None:
-        self._batch.tick(t_s, quat, gyro, pos_rad, goal_out)
+    def tick(self, t_s, quat, gyro, pos_rad, goal_out, ids=None) -> None:
+        self._batch.tick(t_s, quat, gyro, pos_rad, goal_out, ids)
         self.goals.append(goal_out.copy())
 
 
