@@ -19,6 +19,9 @@ set_target_properties(pengu_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB PENGU_SHIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/shim/*.cpp)
 nanobind_add_module(_shim NB_STATIC ${PENGU_SHIM_SOURCES})
+# the BNO055 read must round as numpy does, operation by operation: no fused multiply-add
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/firmware/shim/shim_bno055.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(_shim PRIVATE pengu_core)
 install(TARGETS _shim LIBRARY DESTINATION pengu)
 

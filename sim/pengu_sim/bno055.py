@@ -175,6 +175,30 @@ class Bno055Batch:
             off = j - self._noise_j0[ids]
         return self._noise[ids, off]
 
+    def read_into(self, step_now: int, ids: np.ndarray, sd: np.ndarray, pos_cols: np.ndarray, pos_lsb_rad: float,
+                  out: tuple) -> None:
+        """``read`` for the robots ids with their servo positions sd[ids][:, pos_cols] (rounded to
+        multiples of pos_lsb_rad unless 0), written into their rows of out = float32 (quat (n, 4),
+        gyro (n, 3), pos (n, 5)): the values ``read`` gives, cast as numpy casts them, bit for bit
+        (pengu._shim.bno055_read does the arithmetic in one call: a tick's dozens of small numpy
+        calls were most of its Python)."""
+        from pengu import _shim
+
+        ids = np.ascontiguousarray(ids, dtype=np.int64)
+        imu = self.imu
+        gyro_lsb = math.radians(imu.gyro_lsb_deg_s) if imu.gyro_lsb_deg_s else 0.0
+
+        def call() -> int:
+            return _shim.bno055_read(step_now, ids, self.phase, self.first, self.buf, self.period, self.delay,
+                                     self._noise, self._noise_j0, self._quat_sigma, self._gyro_sigma,
+                                     float(imu.quat_lsb), gyro_lsb, sd, pos_cols, pos_lsb_rad, *out)
+
+        if call():      # some noise blocks do not hold their sample yet: draw them (as read does), then read
+            j = np.floor_divide(step_now - self.phase[ids], self.period)
+            self._noise_of(ids, np.maximum(j, 0))
+            if call():
+                raise AssertionError("bno055_read: noise blocks still missing after the draw")
+
     def read(self, step_now: int, ids: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(quat (k, 4), gyro (k, 3)) the firmware reads at physics step step_now (k = len(ids))."""
         ids = self._rows if ids is None else np.asarray(ids)

@@ -170,6 +170,7 @@ class BatchSensors:
         self._imu_cols = np.r_[layout.quat:layout.quat + 4, layout.gyro:layout.gyro + 3]
         if layout.gyro == layout.quat + 4:   # adjacent in sensordata: a slice, no gather
             self._imu_cols = slice(layout.quat, layout.quat + 7)
+        self._pos_cols = np.ascontiguousarray(layout.pos, dtype=np.int64)
         self.bno = None
         if imu is not None:
             from pengu_sim.bno055 import Bno055Batch
@@ -200,11 +201,11 @@ class BatchSensors:
             quat, gyro, pos = self.read(sd, tick, step)
             quat_out[ids], gyro_out[ids], pos_out[ids] = quat[ids], gyro[ids], pos[ids]
             return
+        if self.bno is not None:    # one native call (Bno055Batch.read_into), the same values
+            self.bno.read_into(step, ids, sd, self._pos_cols, RAD_PER_TICK if nz.quantize else 0.0, out)
+            return
         rows = sd[ids]
-        if self.bno is not None:
-            quat, gyro = self.bno.read(step, ids)
-        else:
-            quat, gyro = imu_from_sensordata(rows, self.lay)
+        quat, gyro = imu_from_sensordata(rows, self.lay)
         pos = servo_from_sensordata(rows, self.lay)
         if nz.quantize:
             pos = quantize_rad(pos)

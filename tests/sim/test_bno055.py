@@ -147,3 +147,38 @@ def test_the_noise_drawn_in_blocks_is_the_noise_of_one_draw_per_read():
         ids = np.arange(7) if step % 30 else np.array([1, 4, 6])
         j = np.maximum(np.floor_divide(step - b.phase[ids], b.period), 0)
         assert np.array_equal(b._noise_of(ids, j), hash_normal(b.seed ^ _NOISE_SALT, b.streams[ids], j, 6)), step
+
+
+@pytest.mark.parametrize("imu", [Bno055(), Bno055(**QUIET), Bno055(quat_lsb=0.0, gyro_lsb_deg_s=0.0),
+                                 Bno055(gyro_noise_density_deg_s_rthz=0.0), Bno055(orientation_noise_deg=0.0)],
+                         ids=["default", "quiet", "unquantised", "orientation-noise-only", "gyro-noise-only"])
+def test_read_into_is_read_bit_for_bit(imu):
+    """Bno055Batch.read_into (one native call) writes exactly what read gives, cast to float32 as
+    numpy casts it, with the servo positions of the same rows (rounded or not), for any subset of
+    robots, across the noise blocks' refills and the ring's wrap; other rows are left as they were."""
+    n, ns = 9, 12
+    rng = np.random.default_rng(5)
+    b = Bno055Batch(imu, n, 0.001, seed=11, streams=np.arange(n, dtype=np.uint64) * 31 + 7)
+    pos_cols = np.array([3, 9, 4, 11, 7], dtype=np.int64)
+    out = (np.zeros((n, 4), np.float32), np.zeros((n, 3), np.float32), np.zeros((n, 5), np.float32))
+    for tick in range(400):
+        ids = np.flatnonzero(rng.random(n) < (0.3 if tick % 7 else 1.0))
+        q = rng.standard_normal((ids.size, 10, 4))
+        q /= np.linalg.norm(q, axis=2, keepdims=True)
+        samples = np.concatenate([q, 3.0 * rng.standard_normal((ids.size, 10, 3))], axis=2)
+        b.push(samples, tick * 10, ids)
+        if tick < 2 or ids.size == 0:
+            continue
+        sd = rng.standard_normal((n, ns))
+        lsb = 2 * math.pi / 4096 if tick % 2 else 0.0
+        before = [o.copy() for o in out]
+        b.read_into(tick * 10 + 3, ids, sd, pos_cols, lsb, out)
+        quat, gyro = b.read(tick * 10 + 3, ids)
+        pos = sd[ids][:, pos_cols]
+        if lsb:
+            pos = np.rint(pos / lsb) * lsb
+        for o, want in zip(out, (quat, gyro, pos)):
+            assert o[ids].view(np.uint32).tolist() == want.astype(np.float32).view(np.uint32).tolist(), tick
+        rest = np.setdiff1d(np.arange(n), ids)
+        for o, old in zip(out, before):
+            assert np.array_equal(o[rest], old[rest])
