@@ -217,7 +217,7 @@ def test_control_clips_goals_to_the_servo_range_and_ends_torque_off():
     n = 2
     ctl = FakeController(n)
 
-    def ctl_tick(t, quat, gyro, pos, goal):
+    def ctl_tick(t, quat, gyro, pos, goal, ids=None):
         goal[:] = 9.0                               # beyond every range
         ctl.torque_mask[1] = 0
     ctl.tick = ctl_tick
