@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -116,9 +117,47 @@ size_t bno055_read(int64_t step_now, In<int64_t, -1> ids, In<int64_t, -1> phase,
     return 0;
 }
 
+// Bno055Batch.push of samples rec[:, :, col0:col0 + 7] (physics steps step0, step0 + 1, ...) for the
+// robots ids: copies only, so exact whatever the order.
+void bno055_push(In<double, -1, -1, -1> rec, int64_t step0, In<int64_t, -1> ids, int64_t col0,
+                 Out<double, -1, -1, 7> buf, Out<int64_t, -1> first) {
+    const size_t n = buf.shape(0), size = buf.shape(1), na = ids.shape(0);
+    need(rec.shape(0) == na, "rec must have a row per id");
+    need(first.shape(0) == n, "first must have n rows");
+    need(col0 >= 0 && static_cast<size_t>(col0) + 7 <= rec.shape(2), "col0 outside the record's columns");
+    size_t m = rec.shape(1), skip = 0;
+    if (m > size) {                 // only the ring's worth of the latest samples stays
+        skip = m - size;
+        step0 += static_cast<int64_t>(skip);
+        m = size;
+    }
+    if (m == 0) return;
+    const size_t ns = rec.shape(2), steps = rec.shape(1);
+    const double* src = rec.data() + col0;
+    double* ring = buf.data();
+    for (size_t r = 0; r < na; ++r) {
+        const int64_t i = ids(r);
+        if (i < 0 || static_cast<size_t>(i) >= n)
+            throw std::invalid_argument("bno055_push: id " + std::to_string(i) + " outside 0.." +
+                                        std::to_string(n - 1));
+        const double* row = src + (r * steps + skip) * ns;
+        double* robot = ring + static_cast<size_t>(i) * size * 7;
+        if (first(i) < 0) {         // a robot's first sample also stands for its past
+            for (size_t slot = 0; slot < size; ++slot) std::memcpy(robot + 7 * slot, row, 7 * sizeof(double));
+            first(i) = step0;
+        }
+        size_t slot = static_cast<size_t>(floor_mod(step0, static_cast<int64_t>(size)));
+        for (size_t s = 0; s < m; ++s, slot = slot + 1 == size ? 0 : slot + 1)
+            std::memcpy(robot + 7 * slot, row + s * ns, 7 * sizeof(double));
+    }
+}
+
 }  // namespace
 
 void bind_bno055(nb::module_& m) {
+    m.def("bno055_push", &bno055_push, "rec"_a, "step0"_a, "ids"_a, "col0"_a, "buf"_a.noconvert(),
+          "first"_a.noconvert(),
+          "Bno055Batch.push of the samples rec[:, :, col0:col0 + 7] (float64, C-contiguous) for the robots ids.");
     m.def("bno055_read", &bno055_read, "step_now"_a, "ids"_a, "phase"_a, "first"_a, "buf"_a, "period"_a, "delay"_a,
           "noise"_a, "noise_j0"_a, "quat_sigma"_a, "gyro_sigma"_a, "quat_lsb"_a, "gyro_lsb_rad"_a, "sd"_a,
           "pos_cols"_a, "pos_lsb_rad"_a, "quat_out"_a.noconvert(), "gyro_out"_a.noconvert(),

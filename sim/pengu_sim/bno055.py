@@ -154,6 +154,13 @@ class Bno055Batch:
         if k < m:
             self.buf[ids, :m - k] = samples[:, k:]
 
+    def push_columns(self, rec: np.ndarray, col0: int, step0: int, ids: np.ndarray) -> None:
+        """``push`` of the samples rec[:, :, col0:col0 + 7] (rec (len(ids), m, k) float64, C-contiguous:
+        a batch's record) in one native call (pengu._shim.bno055_push: the same copies)."""
+        from pengu import _shim
+
+        _shim.bno055_push(rec, int(step0), np.ascontiguousarray(ids, dtype=np.int64), int(col0), self.buf, self.first)
+
     def fork(self, src: int, dst: np.ndarray) -> None:
         """Copy robot src's pushed samples into robots dst (their physics was the same)."""
         self.buf[dst] = self.buf[src]

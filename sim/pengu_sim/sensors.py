@@ -179,7 +179,12 @@ class BatchSensors:
 
     def push(self, rec: np.ndarray, step0: int, ids: np.ndarray | None = None) -> None:
         """rec (len(ids), m, nsensordata): the sensordata of physics steps step0 .. step0 + m - 1."""
-        if self.bno is not None:
+        if self.bno is None:
+            return
+        if (ids is not None and isinstance(self._imu_cols, slice) and rec.dtype == np.float64
+                and rec.flags.c_contiguous):       # a batch's record: one native call
+            self.bno.push_columns(rec, self._imu_cols.start, step0, ids)
+        else:
             self.bno.push(rec[:, :, self._imu_cols], step0, ids)
 
     def fork(self, src: int, dst: np.ndarray) -> None:

@@ -182,3 +182,20 @@ def test_read_into_is_read_bit_for_bit(imu):
         rest = np.setdiff1d(np.arange(n), ids)
         for o, old in zip(out, before):
             assert np.array_equal(o[rest], old[rest])
+
+
+def test_push_columns_is_push():
+    """Bno055Batch.push_columns (one native call on a batch's record) fills the ring as push does,
+    first samples, the ring's wrap and records longer than the ring included."""
+    n, ns, col0 = 6, 15, 4
+    rng = np.random.default_rng(2)
+    a, b = (Bno055Batch(Bno055(), n, 0.001, seed=1) for _ in range(2))
+    step = 0
+    for tick in range(60):
+        ids = np.flatnonzero(rng.random(n) < 0.6)
+        m = 40 if tick == 30 else 10                 # once longer than the ring
+        rec = rng.standard_normal((ids.size, m, ns))
+        a.push(rec[:, :, col0:col0 + 7], step, ids)
+        b.push_columns(rec, col0, step, ids)
+        step += m
+        assert np.array_equal(a.first, b.first) and a.buf.tobytes() == b.buf.tobytes(), tick
