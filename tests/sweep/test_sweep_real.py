@@ -96,10 +96,12 @@ def test_bench_prints_the_ratio_with_the_real_runner():
     assert abs(b["paper_cpu_hours_shortcuts"] - expect_all) <= 0.06 + 1e-3 * expect_all
     # Timings are figures, not pass/fail: what is checked is that each printed ratio is the
     # ratio of the printed rates (to their rounding), whatever this machine's speed.
-    rates = ("runner_steps_per_s_per_core", "bare_steps_per_s_per_core", "bare_same_motion_steps_per_s_per_core")
+    rates = ("runner_steps_per_s_per_core", "bare_steps_per_s_per_core", "bare_same_motion_steps_per_s_per_core",
+             "bare_same_motion_plain_model_steps_per_s_per_core")
     assert all(b[k] > 0 for k in rates) and b["paper_cpu_hours"] > 0
     for ratio, den in (("runner_over_bare", "bare_steps_per_s_per_core"),
-                       ("runner_over_bare_same_motion", "bare_same_motion_steps_per_s_per_core")):
+                       ("runner_over_bare_same_motion", "bare_same_motion_steps_per_s_per_core"),
+                       ("runner_over_bare_same_motion_plain_model", "bare_same_motion_plain_model_steps_per_s_per_core")):
         assert b[ratio] == pytest.approx(b["runner_steps_per_s_per_core"] / b[den], rel=1e-5, abs=1e-4), ratio
     # the same-motion baseline replays the runner's own goals: the very same trajectories
     assert b["same_motion_max_final_qpos_dev"] == 0.0

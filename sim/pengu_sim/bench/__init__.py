@@ -1,6 +1,8 @@
 """`pengu sim bench`: the sweep runner's throughput against bare MuJoCo stepping.
 
-In one run, on the same model (one configuration and μ):
+In one run, on the same model (one configuration and μ; the runner's own,
+``pengu_sim.runner.build_rollout_model``, with the foot-force and slip sensors
+its metrics read):
 
 - **bare**: ``mujoco.mj_step(model, data, nstep=N)`` — the C stepping loop, no
   controller, no Python per step; constant servo goals at the neutral pose
@@ -10,6 +12,10 @@ In one run, on the same model (one configuration and μ):
   physics work as the runner (each replay ends in the runner's final pose, bit
   for bit), so runner / this is the cost of the firmware in the loop and the
   metrics alone; a gait's contacts make every step dearer than standing still;
+  replayed again on the configuration's model without the runner's added
+  sensors (``*_plain_model``), so that what MuJoCo spends on them for the
+  metrics is a figure of its own (``runner_sensors_cost_frac``) rather than
+  hidden in either rate;
 - **runner**: `pengu_sim.runner.rollout_batch` on a deterministic sample of
   the paper grid, counted in *simulated* steps (its ``sim_steps`` column, so
   early exit of fallen rollouts is counted as the steps actually taken);

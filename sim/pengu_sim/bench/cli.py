@@ -76,6 +76,8 @@ def bench(config, mu, n, bare_steps, workers, seed, exit_sample, kept_sample, un
     if r["bare_same_motion_steps_per_s_per_core"]:
         t.add_row("bare mj_step, same motion (steps/s)", f"{r['bare_same_motion_steps_per_s_per_core']:,.0f}", "", "")
         t.add_row("runner / bare same motion", f"{r['runner_over_bare_same_motion']:.3f}", "", "")
+        t.add_row("  the same without the runner's sensors", f"{r['runner_over_bare_same_motion_plain_model']:.3f}",
+                  "", "")
     last = r["scaling_curve"][-1]
     t.add_row("per CPU-second: bare", f"{r['bare_steps_per_cpu_s_per_core']:,.0f}",
               f"{last['bare_steps_per_cpu_s']:,.0f}", f"{r['bare_scaling_cpu']:.2f}×")
@@ -113,4 +115,6 @@ def bench(config, mu, n, bare_steps, workers, seed, exit_sample, kept_sample, un
     if r["runner_over_bare_same_motion"]:
         click.echo(f"ratio runner/bare per core, same motion: {r['runner_over_bare_same_motion']:.3f} "
                    f"(the runner's goals replayed open-loop; final poses differ by at most "
-                   f"{r['same_motion_max_final_qpos_dev']:.1e})")
+                   f"{r['same_motion_max_final_qpos_dev']:.1e}); against the model without the runner's "
+                   f"foot-force and slip sensors {r['runner_over_bare_same_motion_plain_model']:.3f} "
+                   f"(the sensors cost {100 * r['runner_sensors_cost_frac']:.1f} % of a step)")

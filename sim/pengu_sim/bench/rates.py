@@ -33,6 +33,14 @@ def _totals(pieces: list[tuple]) -> dict:
             "steps_per_cpu_s": steps / max(cpu, 1e-9), "pieces": pieces}
 
 
+def _sweep_model(config: str, mu: float):
+    """The model the runner steps (pengu_sim.runner.build_rollout_model: the configuration's model
+    with the foot-force and slip sensors its metrics read), so that bare and runner step one model."""
+    from pengu_sim.runner import build_rollout_model
+
+    return build_rollout_model(config, mu)
+
+
 def bare_rate(config: str, mu: float, nstep: int) -> dict:
     """Bare C stepping of the sweep's model: steps/s on this process (one core)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -40,10 +48,10 @@ def bare_rate(config: str, mu: float, nstep: int) -> dict:
     import numpy as np
 
     from pengu_sim import mujoco_timers
-    from pengu_sim.model import NEUTRAL_GOALS_RAD, build_model, reset_neutral
+    from pengu_sim.model import NEUTRAL_GOALS_RAD, reset_neutral
 
     mujoco_timers.disable()     # as the runner does: the baseline steps the same C code
-    model = build_model(config, mu)
+    model = _sweep_model(config, mu)
     data = mujoco.MjData(model)
     reset_neutral(model, data)
     goals = np.zeros(model.nu)
@@ -85,6 +93,12 @@ def replay_rate(config: str, mu: float, n: int, seed: int) -> dict:
     runner, so runner / replay is the cost of the firmware in the loop and the
     bookkeeping alone. Each replayed rollout must end in the runner's own final
     pose (checked), which proves it is the same workload.
+
+    Replayed on the runner's own model (``_sweep_model``), and again, piece by
+    piece, on the configuration's model without the sensors the runner adds
+    for its metrics (``"plain"``: pengu_sim.model.build_model): the two rates
+    differ by what MuJoCo spends on those sensors, which the runner's metrics
+    need and a bare loop does not.
     """
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     import mujoco
@@ -94,14 +108,14 @@ def replay_rate(config: str, mu: float, n: int, seed: int) -> dict:
     from pengu_sim.runner import rollout_batch
     from pengu_sim.schedule import trial_schedule
 
-    model = build_model(config, mu)     # (rollout_batch below switches MuJoCo's timers off, as for the runner)
+    model = _sweep_model(config, mu)    # (rollout_batch below switches MuJoCo's timers off, as for the runner)
+    plain = build_model(config, mu)
     inputs = {k: np.asarray(v) for k, v in sample_controllers(n, seed).items()}
     sched = trial_schedule(model)
     sub, k_settle, k_start = sched.sub, sched.k_settle, sched.k_start
     lo, hi = model.actuator_ctrlrange[:, 0], model.actuator_ctrlrange[:, 1]
-    data = mujoco.MjData(model)
     key = model.key("neutral").id
-    pieces, max_dev, checked = [], 0.0, 0
+    pieces, plain_pieces, max_dev, checked = [], [], 0.0, 0
     for a in range(0, n, PIECE):     # PIECE rollouts at a time, recorded then replayed (a row does not depend on its call)
         recorders: list[_RecordingBatch] = []
 
@@ -115,28 +129,30 @@ def replay_rate(config: str, mu: float, n: int, seed: int) -> dict:
         goals = np.stack(recorders[0].goals)                      # (ticks, m, 5)
         steps = np.asarray(rows["sim_steps"], dtype=np.int64)
         m = steps.size
-        finals = np.zeros((m, model.nq))
-        t0, c0 = time.perf_counter(), time.process_time()
-        for i in range(m):
-            mujoco.mj_resetDataKeyframe(model, data, key)
-            data.ctrl[:] = NEUTRAL_GOALS_RAD
-            for k in range(int(steps[i]) // sub):
-                if k == k_settle and rows["trace"]["k_end"][i] > 0:
-                    data.qpos[:] = rows["trace"]["qpos"][i, 0]   # the runner's pose perturbation at the gait start
-                if k >= k_start:
-                    data.ctrl[:] = np.clip(goals[k - k_start, i], lo, hi)
-                mujoco.mj_step(model, data, nstep=sub)
-            finals[i] = data.qpos
-        pieces.append((int(steps.sum()), time.perf_counter() - t0, time.process_time() - c0))
-        # same workload: each replay ends where the runner's rollout ended
-        # (trace index k_end = the last pose the runner recorded; a fall inside the
-        # settle records none)
         k_end = rows["trace"]["k_end"]
-        for i in range(m):
-            if k_end[i] > 0:
-                checked += 1
-                max_dev = max(max_dev, float(np.abs(finals[i] - rows["trace"]["qpos"][i, k_end[i]]).max()))
-    return {**_totals(pieces), "checked": checked, "max_final_qpos_dev": max_dev}
+        for mdl, into in ((model, pieces), (plain, plain_pieces)):
+            data = mujoco.MjData(mdl)
+            finals = np.zeros((m, mdl.nq))
+            t0, c0 = time.perf_counter(), time.process_time()
+            for i in range(m):
+                mujoco.mj_resetDataKeyframe(mdl, data, key)
+                data.ctrl[:] = NEUTRAL_GOALS_RAD
+                for k in range(int(steps[i]) // sub):
+                    if k == k_settle and k_end[i] > 0:
+                        data.qpos[:] = rows["trace"]["qpos"][i, 0]   # the runner's pose perturbation at the gait start
+                    if k >= k_start:
+                        data.ctrl[:] = np.clip(goals[k - k_start, i], lo, hi)
+                    mujoco.mj_step(mdl, data, nstep=sub)
+                finals[i] = data.qpos
+            into.append((int(steps.sum()), time.perf_counter() - t0, time.process_time() - c0))
+            # same workload: each replay ends where the runner's rollout ended
+            # (trace index k_end = the last pose the runner recorded; a fall inside the
+            # settle records none)
+            for i in range(m):
+                if k_end[i] > 0:
+                    checked += 1
+                    max_dev = max(max_dev, float(np.abs(finals[i] - rows["trace"]["qpos"][i, k_end[i]]).max()))
+    return {**_totals(pieces), "checked": checked, "max_final_qpos_dev": max_dev, "plain": _totals(plain_pieces)}
 
 
 def sample_controllers(n: int, seed: int) -> dict:

@@ -56,6 +56,7 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
             tries[k][1].append(_parallel(runner_rate, [(config, mu, n, seed, evaluator)] * k))
     bare1, run1 = _best(b1), _best(r1)
     replay1 = _best(p1) if p1 else None
+    plain1 = _best([r["plain"] for r in p1]) if p1 else None    # the same motion without the runner's sensors
     curve = [{"cores": 1, "bare_steps_per_s": bare1["steps_per_s"], "runner_steps_per_s": run1["steps_per_s"],
               "bare_steps_per_cpu_s": bare1["steps_per_cpu_s"], "runner_steps_per_cpu_s": run1["steps_per_cpu_s"]}]
     runW, bareW = [run1], [bare1]
@@ -121,6 +122,15 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
         "runner_over_bare_same_motion": round(per_core / replay1["steps_per_s"], 4) if replay1 else None,
         "runner_over_bare_same_motion_cpu": (round(per_cpu / replay1["steps_per_cpu_s"], 4) if replay1 else None),
         "same_motion_max_final_qpos_dev": replay1["max_final_qpos_dev"] if replay1 else None,
+        # the same motion on the configuration's model without the sensors the runner adds for its
+        # metrics (foot force, slip): their cost, which the runner pays and a bare loop need not
+        "bare_same_motion_plain_model_steps_per_s_per_core": round(plain1["steps_per_s"], 1) if plain1 else None,
+        "runner_over_bare_same_motion_plain_model": (round(per_core / plain1["steps_per_s"], 4) if plain1
+                                                     else None),
+        "runner_over_bare_same_motion_plain_model_cpu": (round(per_cpu / plain1["steps_per_cpu_s"], 4) if plain1
+                                                         else None),
+        "runner_sensors_cost_frac": (round(1.0 - replay1["steps_per_cpu_s"] / plain1["steps_per_cpu_s"], 4)
+                                     if plain1 else None),
         "runner_rollouts_per_s_per_core": round(run1["rollouts"] / run1["seconds"], 3),
         "bare_steps_per_s_all_cores": round(bare_w_total, 1),
         "runner_steps_per_s_all_cores": round(run_w_total, 1),
@@ -165,5 +175,7 @@ def run_bench(config: str, mu: float, n: int, bare_steps: int, workers: int, eva
         "bare_steps_per_s_per_core_all_repeats": [round(r["steps_per_s"], 1) for r in b1],
         "runner_steps_per_s_per_core_all_repeats": [round(r["steps_per_s"], 1) for r in r1],
         "bare_same_motion_steps_per_s_per_core_all_repeats": [round(r["steps_per_s"], 1) for r in p1],
+        "bare_same_motion_plain_model_steps_per_s_per_core_all_repeats": [round(r["plain"]["steps_per_s"], 1)
+                                                                          for r in p1],
         "load_average_1min": round(os.getloadavg()[0], 2) if hasattr(os, "getloadavg") else None,
     }
