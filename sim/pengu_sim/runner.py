@@ -54,12 +54,14 @@ MuJoCo's profiler timers (``mjData.timer``) are switched off for the process
 
 Throughput: ``pengu sim bench`` measures it against bare ``mj_step`` on the
 same motion (docs/sweep.md, "Speed"). On the bench's sample (one call of 128
-rollouts, C6, mu = 0.3) about 88 % of the time is inside ``mujoco.batch``;
-the rest is per-tick Python (the BNO055 model and the readings of the live
-rollouts, the shim tick, the books) and the per-substep meters and trace
-samples, which are computed for blocks of ticks at once
-(pengu_sim.rollout.measure): a tick's numpy calls cost the same for 3 live
-rollouts as for 128, and most of a call's ticks have few.
+rollouts, C6, mu = 0.3) about 90 % of the time is inside ``mujoco.batch``;
+the rest is per-tick Python (the books, the early stop, the trace samples'
+and meters' bookkeeping; the BNO055 model's read and push are native calls,
+pengu._shim.bno055_read / bno055_push, and the shim ticks the live rollouts'
+controllers only) and the per-substep meters and trace samples, which are
+computed for blocks of ticks at once (pengu_sim.rollout.measure): a tick's
+numpy calls cost the same for 3 live rollouts as for 128, and most of a
+call's ticks have few.
 
 Metric definitions (window = gait start + ``Criteria.warmup_s`` .. end of the
 rollout or the fall; ``d`` = direction of travel = net COM displacement over the
