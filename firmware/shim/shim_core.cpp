@@ -164,7 +164,7 @@ public:
     }
 
     // ids: the instances to tick (None: all); the others keep their state and their goal_out rows.
-    // The runner ticks its live rollouts only: an ended rollout's controller is never read again.
+    // The runner ticks its live rollouts only (an ended rollout's goals are not used).
     void tick(double t_s, In<float, -1, 4> quat, In<float, -1, 3> gyro, In<float, -1, 5> pos_rad,
               Out<float, -1, 5> goal_out, std::optional<In<int64_t, -1>> ids) {
         const size_t n = c_.size();

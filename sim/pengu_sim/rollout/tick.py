@@ -19,7 +19,9 @@ def control(chunk, settle, books, meters, ids: np.ndarray, k: int, t_s: float) -
     j = k - chunk.sched.k_settle
     quat, gyro, pos = chunk.readings
     chunk.sensors.read_into(chunk.sd, k, k * chunk.sched.sub, ids, chunk.readings)
-    chunk.ctl.tick(float(t_s), quat, gyro, pos, chunk.goal, ids)   # the live ones: an ended one is not read again
+    # the live ones only: an ended rollout's controller is read again only for the limiter count at the
+    # window start, whose use for an ended row clips to the same value either way (Meters.measured_columns)
+    chunk.ctl.tick(float(t_s), quat, gyro, pos, chunk.goal, ids)
     settle.check_goals(ids)
     chunk.ctrl[ids] = np.clip(chunk.goal[ids], chunk.lo, chunk.hi)
     meters.goals(j, ids)
