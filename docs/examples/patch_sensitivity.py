@@ -1,7 +1,8 @@
-"""The standard set's choices moved on the alternative model feet-under-hips-patch
-(sim/pengu_sim/model/README.md, "Feet under the hips, with the contact patch").
+"""The standard set's choices moved on the alternative model feet-under-hips-patch, or on the
+one named (sim/pengu_sim/model/README.md, "Feet under the hips, with the contact patch").
 
     python docs/examples/patch_sensitivity.py        # ~6 min on one core
+    python docs/examples/patch_sensitivity.py feet-under-hips-patch-deep   # the deeper foot
 
 Each variant of the standard set (pengu_sim.model.variants.STANDARD_SET) moves
 one choice of the default model; here the same choice is moved on
@@ -24,13 +25,14 @@ of the stance travel at mu 0.1 (mean over the standing walkers).
 from __future__ import annotations
 
 import dataclasses
+import sys
 
 import numpy as np
 
 from pengu_sim.model.variants import STANDARD_SET, Variant, get_variant
 from pengu_sim.runner import rollout_batch
 
-BASE = get_variant("feet-under-hips-patch")
+BASE = get_variant(sys.argv[1] if len(sys.argv) > 1 else "feet-under-hips-patch")
 PHASES = np.arange(0.0, 360.0, 30.0)
 CASES = (("C1", 0.1), ("C3", 0.1), ("C4", 0.1), ("C6", 0.1), ("C1", 0.5), ("C4", 0.5))
 #: what a standard variant moves, relative to the default, carried over relatively where the
