@@ -127,6 +127,7 @@ class SlipMeter:
             self.spin_w = 1.0 / fr[:, 2]
             self.roll_w = np.where(np.array([int(model.pair_dim[model.pair(p).id]) for p in FOOT_PAIRS]) >= 6,
                                    1.0 / fr[:, 3], 0.0)
+            self._take_tq = (self.torque[:, None] + np.arange(3)).ravel()   # per foot: torque x, y, z
         root = int(model.jnt_bodyid[0])
         weight = float(model.body_subtreemass[root]) * float(-model.opt.gravity[2])
         self.min_load_n = STANCE_LOAD_FRAC * weight
@@ -148,7 +149,7 @@ class SlipMeter:
         if self.torque is None:
             at_limit = ft >= (1.0 - LIMIT_EPS) * self.mu * fn
         else:   # one contact point per foot on the elliptic cone: its whole cone (module doc)
-            tq = rec[:, :, (self.torque[:, None] + np.arange(3)).ravel()].reshape(g.shape[0], g.shape[1], 2, 3)
+            tq = rec[:, :, self._take_tq].reshape(g.shape[0], g.shape[1], 2, 3)
             cone = np.sqrt((ft / self.mu) ** 2 + (self.spin_w * tq[..., 2]) ** 2
                            + (self.roll_w * np.hypot(tq[..., 0], tq[..., 1])) ** 2)
             at_limit = cone >= (1.0 - LIMIT_EPS) * fn
