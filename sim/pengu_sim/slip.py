@@ -35,7 +35,12 @@ centre of pressure in one):
   norm, from the foot's contact torque (sensors ``TORQUE_SENSORS``, added to
   such models only: the contact torque about the one contact point is its
   friction torque; with several contact points it is not, so the soles keep
-  the force test).
+  the force test). Feet with rolling resistance (condim 6) and no torque
+  test (several contact points, as a mesh foot with the contact patch, or
+  the pyramidal cone) have no test at all: the rolling torque shares the
+  cone (or the pyramid) with the sliding force, so the force test would
+  count a rolling foot as creeping; their three columns are NaN ("not
+  measured"), not a number that looks like one.
 
 Columns (per foot per stride: both feet's sums / 2 / the window's gait
 periods, window × f; NaN without a window): ``stance_slide_m_per_stride``,
@@ -128,6 +133,13 @@ class SlipMeter:
             self.roll_w = np.where(np.array([int(model.pair_dim[model.pair(p).id]) for p in FOOT_PAIRS]) >= 6,
                                    1.0 / fr[:, 3], 0.0)
             self._take_tq = (self.torque[:, None] + np.arange(3)).ravel()   # per foot: torque x, y, z
+        if self.torque is None:   # rolling in the cone without its torque: no test (module doc)
+            from pengu_sim.model import FOOT_PAIRS
+
+            names = {model.pair(i).name for i in range(model.npair)}
+            if any(int(model.pair_dim[model.pair(p).id]) >= 6 for p in FOOT_PAIRS if p in names):
+                self.ok = False
+                return
         root = int(model.jnt_bodyid[0])
         weight = float(model.body_subtreemass[root]) * float(-model.opt.gravity[2])
         self.min_load_n = STANCE_LOAD_FRAC * weight
