@@ -23,11 +23,9 @@ import sys
 import mujoco
 import numpy as np
 
-from pengu import _shim
-from pengu import constants as C
-from pengu.constants import JOINTS
-from pengu_sim.configs import SETTLE_S, get_config
-from pengu_sim.model import NEUTRAL_GOALS_RAD, build_model
+from firmware_loop import firmware_steps
+from pengu_sim.configs import SETTLE_S
+from pengu_sim.model import build_model
 from pengu_sim.model.variants import Variant, get_variant
 from pengu_sim.rollout.criteria import Criteria
 from pengu_sim.slip import LIMIT_EPS, STANCE_LOAD_FRAC
@@ -44,74 +42,46 @@ def _variant(name: str) -> Variant:
 
 
 def diagnose(config: str, mu: float, variant: str) -> dict:
-    cfg = get_config(config)
     model = build_model(config, mu, variant=_variant(variant))
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("neutral").id)
-    data.ctrl[:] = NEUTRAL_GOALS_RAD
-    mujoco.mj_forward(model, data)
-    f32 = np.float32
-    ctl = _shim.ControllerBatch(1)
-    deg = [C.DEFAULT_FREQ_HZ, C.DEFAULT_HIP_PHASE_DEG, C.DEFAULT_LEG_AMP_DEG, C.DEFAULT_HIP_AMP_DEG,
-           C.DEFAULT_HIP_OFFSET_DEG, C.DEFAULT_TORSO_AMP_DEG, C.DEFAULT_TORSO_PHASE_DEG]
-    ctl.set_gait(np.array([cfg.gait_code], np.uint8), np.array([deg[0]], f32),
-                 *(np.radians([v]).astype(f32) for v in deg[1:]), np.array([C.SIM_TRIAL_RAMP_S], f32))
-    qadr = [model.jnt_qposadr[model.joint(j).id] for j in JOINTS]
-    quat_s, gyro_s = model.sensor("imu_quat"), model.sensor("imu_gyro")
     feet = [model.geom(f"foot_{s}").id for s in ("l", "r")]
     weight_n = float(model.body_subtreemass[0]) * -model.opt.gravity[2]
     fall_height_m = Criteria().fall_height_m
-    goal = np.zeros((1, 5), f32)
     dt = model.opt.timestep
-    sub = int(round(1.0 / (C.CONTROL_RATE_HZ * dt)))        # physics steps per control tick
-    tick_s = sub * dt
     slide = creep = creep_at_own_limit = 0.0
     creep_speeds = []
     force = np.zeros(6)
     vel = np.zeros(6)
-    started = False
-    for k in range(int(round(ROLLOUT_END_S / tick_s))):
-        t = k * tick_s
-        if t >= SETTLE_S - C.STAND_UP_S:
-            if not started:
-                ctl.start()
-                started = True
-            quat = data.sensordata[quat_s.adr[0]:quat_s.adr[0] + 4].astype(f32)[None]
-            gyro = data.sensordata[gyro_s.adr[0]:gyro_s.adr[0] + 3].astype(f32)[None]
-            ctl.tick(float(t), quat, gyro, np.array([[data.qpos[a] for a in qadr]], f32), goal)
-            data.ctrl[:] = np.clip(goal[0], model.actuator_ctrlrange[:, 0], model.actuator_ctrlrange[:, 1])
-        for _ in range(sub):
-            mujoco.mj_step(model, data)
-            if t < SETTLE_S + WARMUP_S or data.qpos[2] < fall_height_m:
+    for t, data in firmware_steps(model, config, end_s=ROLLOUT_END_S):
+        if t < SETTLE_S + WARMUP_S or data.qpos[2] < fall_height_m:
+            continue
+        for gid in feet:
+            cons = [i for i in range(data.ncon) if gid in (data.contact[i].geom1, data.contact[i].geom2)]
+            if not cons:
                 continue
-            for gid in feet:
-                cons = [i for i in range(data.ncon) if gid in (data.contact[i].geom1, data.contact[i].geom2)]
-                if not cons:
-                    continue
-                body = model.geom_bodyid[gid]
-                mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, body, vel, 0)
-                omega, v_com, com = vel[:3].copy(), vel[3:].copy(), data.xipos[body]   # at the body's COM
-                n_sum, f_net, cop, own_limit_n = 0.0, np.zeros(3), np.zeros(3), 0.0
-                for i in cons:
-                    c = data.contact[i]
-                    mujoco.mj_contactForce(model, data, i, force)
-                    fn, ft = abs(force[0]), abs(force[1]) + abs(force[2])   # pyramid norm in the contact frame
-                    n_sum += fn
-                    f_net += force[:3] @ c.frame.reshape(3, 3)
-                    cop += fn * c.pos
-                    if ft >= (1.0 - LIMIT_EPS) * mu * fn:
-                        own_limit_n += fn
-                if n_sum < STANCE_LOAD_FRAC * weight_n:
-                    continue
-                cop /= n_sum
-                v_cop = v_com + np.cross(omega, cop - com)
-                step_m = math.hypot(v_cop[0], v_cop[1]) * dt
-                if abs(f_net[0]) + abs(f_net[1]) >= (1.0 - LIMIT_EPS) * mu * n_sum:
-                    slide += step_m
-                else:
-                    creep += step_m
-                    creep_at_own_limit += step_m * own_limit_n / n_sum
-                    creep_speeds.append(step_m / dt)
+            body = model.geom_bodyid[gid]
+            mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, body, vel, 0)
+            omega, v_com, com = vel[:3].copy(), vel[3:].copy(), data.xipos[body]   # at the body's COM
+            n_sum, f_net, cop, own_limit_n = 0.0, np.zeros(3), np.zeros(3), 0.0
+            for i in cons:
+                c = data.contact[i]
+                mujoco.mj_contactForce(model, data, i, force)
+                fn, ft = abs(force[0]), abs(force[1]) + abs(force[2])   # pyramid norm in the contact frame
+                n_sum += fn
+                f_net += force[:3] @ c.frame.reshape(3, 3)
+                cop += fn * c.pos
+                if ft >= (1.0 - LIMIT_EPS) * mu * fn:
+                    own_limit_n += fn
+            if n_sum < STANCE_LOAD_FRAC * weight_n:
+                continue
+            cop /= n_sum
+            v_cop = v_com + np.cross(omega, cop - com)
+            step_m = math.hypot(v_cop[0], v_cop[1]) * dt
+            if abs(f_net[0]) + abs(f_net[1]) >= (1.0 - LIMIT_EPS) * mu * n_sum:
+                slide += step_m
+            else:
+                creep += step_m
+                creep_at_own_limit += step_m * own_limit_n / n_sum
+                creep_speeds.append(step_m / dt)
     travel = slide + creep
     return {"config": config, "mu": mu, "variant": variant, "fell": bool(data.qpos[2] < fall_height_m),
             "travel_m": travel, "creep_share": creep / travel if travel else math.nan,

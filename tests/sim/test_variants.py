@@ -95,6 +95,26 @@ def test_supply_variants_follow_the_data_sheet_line():
     assert "supply-14.8v" not in VARIANTS            # the default is the 14.8 V row
 
 
+def test_standard_supply_variants_span_the_robots_four_cells():
+    """The standard set's supplies are the ends of the supply the robot walks on: the firmware's
+    low-battery limit (4 x 3.2 V) and a full charge (4 x 4.2 V), the data sheet's rows linear
+    between 12 and 14.8 V and the 14.8 V row scaled by V / 14.8 V above it. The readings of the
+    supply before it was settled, all below the low-battery limit, are alternative models."""
+    from pengu import _shim, supply
+
+    low, full = VARIANTS["supply-12.8v"], VARIANTS["supply-16.8v"]
+    assert low.supply_v == supply.LOW_V == pytest.approx(float(_shim.LOW_BATTERY_V))
+    assert full.supply_v == supply.FULL_V == 16.8
+    assert low.stall_torque_nm == pytest.approx(4.1 + 0.8 / 2.8 * 0.7)
+    assert math.degrees(low.no_load_speed_rad_s) == pytest.approx((46.0 + 0.8 / 2.8 * 11.0) * 6.0)
+    assert full.stall_torque_nm == pytest.approx(4.8 * 16.8 / 14.8)
+    assert math.degrees(full.no_load_speed_rad_s) == pytest.approx(57.0 * 6.0 * 16.8 / 14.8)
+    supplies = [n for n in STANDARD_SET if n.startswith("supply-")]
+    assert supplies == ["supply-12.8v", "supply-16.8v"]
+    for old in ("supply-7.4v", "supply-11.1v", "supply-12v"):
+        assert old in VARIANTS and old not in STANDARD_SET and VARIANTS[old].supply_v < supply.LOW_V
+
+
 def test_servo_study_figures_is_the_model_before_the_supply_was_settled():
     """The old default servo, exactly: 4.1 N·m clamp, kp 19, damping 0.6636 (354 deg/s), 12 V power."""
     v = VARIANTS["servo-study-figures"]
@@ -207,6 +227,27 @@ def test_slip_meter_on_one_point_feet_uses_the_whole_elliptic_cone():
         assert SlipMeter(mm, SensorLayout(mm), 1, mu).torque is None
 
 
+def test_slip_meter_does_not_split_rolling_mesh_feet():
+    """Rolling resistance without a torque test (a mesh foot with the patch, feet-under-hips-mesh-patch;
+    a one-point foot with the patch on the pyramidal cone) has no friction-limit test
+    (pengu_sim.slip): the slip columns are NaN, not the force test's creep; the one-point patch
+    feet on the elliptic cone and the soles on either cone keep theirs."""
+    from pengu_sim.runner import build_rollout_model, rollout_batch
+    from pengu_sim.sensors import SensorLayout
+    from pengu_sim.slip import SlipMeter
+
+    pyramid_patch = Variant("x", "x", feet="ellipsoids", rolling_patch_m=0.01)   # no torque test on the pyramid
+    for variant, measured in (("feet-under-hips-mesh-patch", False), (pyramid_patch, False),
+                              ("feet-under-hips-patch", True), ("cone-elliptic", True), (None, True)):
+        m = build_rollout_model("C6", 0.1, variant=variant)
+        assert SlipMeter(m, SensorLayout(m), 1, 0.1).ok is measured, variant
+    r = rollout_batch("C6", 0.1, f_hz=[1.6], hip_phase_deg=[330.0], leg_amp_deg=[70.0], hip_amp_deg=[12.0],
+                      hip_offset_deg=[30.0], variant="feet-under-hips-mesh-patch", rollout_s=6.0)
+    for col in ("stance_slide_m_per_stride", "stance_creep_m_per_stride", "stance_creep_frac"):
+        assert np.isnan(r[col][0]), col
+    assert np.isfinite(r["fwd_speed_m_s"][0])
+
+
 def test_run_json_has_the_variant_slip_and_power():
     from pengu.cli.main import cli as main
 
@@ -255,10 +296,10 @@ def test_friction_stiff_sets_the_friction_rows_solref_on_an_elliptic_cone():
 
 
 @pytest.mark.parametrize("kwargs, fragment", [
-    (dict(feet="hooves"), "soles or ellipsoids"),
+    (dict(feet="hooves"), "soles, ellipsoids or hip-meshes"),
     (dict(feet="ellipsoids", foot_semi_axes_m=(0.06, 0.0, 0.01)), "three semi-axes"),
     (dict(feet="ellipsoids", foot_inward_m=0.2), "foot_inward_m 0.2 outside"),
-    (dict(foot_inward_m=0.01), "apply to feet='ellipsoids'"),
+    (dict(foot_inward_m=0.01), "apply to feet under the hips"),
     (dict(friction_solref=(0.005, 1.0)), "needs cone='elliptic'"),
     (dict(cone="elliptic", friction_solref=(0.0, 1.0)), "friction_solref"),
     (dict(torsional_patch_m=0.0), "torsional_patch_m 0.0: a length in"),
@@ -369,6 +410,37 @@ def test_feet_under_hips_patch_low_com_shuffles_high_com_steps():
     steps = (~c6["fell"]) & (c6["single_support_frac"] >= 0.5) & (c6["clear_med_m"] >= 0.003) \
         & (c6["contact_changes_per_stride"] <= 4)
     assert steps.any(), (c6["fell"], c6["single_support_frac"], c6["clear_med_m"], c6["contact_changes_per_stride"])
+
+
+def test_feet_under_hips_mesh_patch_is_a_constant_radius_foot_under_the_hip():
+    """feet-under-hips-mesh-patch: a mesh foot centred under each hip (the soles' 118 mm length,
+    60 mm wide), every bottom vertex on the surface of the two constant radii (0.36 m fore-aft,
+    0.09 m sideways), the patch model's contact; its grid and radius scale are the variant's."""
+    import mujoco
+
+    from pengu_sim.model import feet
+
+    m = build_model("C6", 0.1, variant="feet-under-hips-mesh-patch")
+    assert int(m.opt.cone) == int(mujoco.mjtCone.mjCONE_ELLIPTIC)
+    assert all(int(d) == 6 for d in m.pair_dim) and tuple(m.pair_friction[0][3:]) == (0.01, 0.01)
+    for side in ("l", "r"):
+        g = m.geom(f"foot_{side}").id
+        assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH
+        assert m.geom_pos[g][1] == pytest.approx(0.0, abs=1e-9)   # under the hip (MuJoCo recentres z)
+        assert tuple(m.site_pos[m.site(f"foot_{side}").id]) == pytest.approx((0.0, 0.0, -feet.FOOT_BELOW_PIN_M))
+    v = feet.hip_foot_vertices()
+    assert 0.055 < v[:, 0].max() <= feet.SOLE_HALF_LENGTH_M and v[:, 1].max() == pytest.approx(0.03)
+    bottom = v[v[:, 2] < feet.SOLE_TOP_M - 1e-9]
+    for x, y, z in bottom:
+        assert z == pytest.approx(0.09 - (0.09 ** 2 - y * y) ** 0.5 + 0.36 - (0.36 ** 2 - x * x) ** 0.5, abs=1e-6)
+    scaled = build_model("C6", 0.1, variant=Variant("x", "x", feet="hip-meshes", sole_radius_scale=1.2, sole_grid=20))
+    mesh = int(scaled.geom_dataid[scaled.geom("foot_l").id])
+    assert scaled.mesh_vertnum[mesh] == len(feet.hip_foot_vertices(0.108, 0.432, 20))
+    assert "feet-under-hips-mesh-patch" not in STANDARD_SET
+    with pytest.raises(InvalidValue, match="foot_semi_axes_m applies"):
+        Variant("x", "x", feet="hip-meshes", foot_semi_axes_m=(0.1, 0.05, 0.02))
+    with pytest.raises(InvalidValue, match="radius_lateral_m 0.02: must be above the foot's half-length, 0.059 m"):
+        feet.hip_foot_vertices(0.02)
 
 
 def test_sole_grid_variants_cut_the_same_surface_finer():

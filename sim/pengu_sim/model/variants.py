@@ -11,11 +11,14 @@ same). ``default`` is the model as documented in README.md and changes
 nothing: its rows are bit-identical to those of a build without a variant.
 The standard set (``STANDARD_SET``, README.md "Model variants") is the
 sensitivity check: every other variant moves one choice by the
-stated amount; the supply variants set the servos' speed–torque line for a
-candidate supply voltage other than the robot's 14.8 V (pengu_sim.electrical:
-the XM430-W350's data-sheet rows, 11.1 / 12.0 V, as printed; below 11.1 V that
-row scaled by V / 11.1 V), and ``servo-study-figures`` is the servo model as it
-was before the supply was settled (4.1 N·m with 354 deg/s).
+stated amount; the supply variants set the servos' speed–torque line at the
+ends of the robot's supply, its four cells from the firmware's low-battery limit
+(12.8 V) to full (16.8 V), around the nominal 14.8 V (pengu_sim.electrical: the
+XM430-W350's data-sheet rows, linear between them; above 14.8 V that row scaled
+by V / 14.8 V), and ``servo-study-figures`` is the servo model as it was before
+the supply was settled (4.1 N·m with 354 deg/s). The supplies read before it
+was settled (7.4, 11.1, 12 V), each below the low-battery limit, are
+alternative models.
 
 A sweep folder records its variant in the manifest (part of the folder's
 identity: folders of different variants are never mixed) and in every row
@@ -72,7 +75,8 @@ class Variant:
     supply_v: float = DEFAULT_SUPPLY_V         # servo supply, for the electrical model (power_w, cot)
     timestep_s: float = 0.001                  # physics step
     noslip_iterations: int = 0                 # MuJoCo's noslip post-solver on the friction rows (0 = off)
-    feet: str = "soles"                        # "soles" (the documented meshes) or "ellipsoids" (one per leg)
+    feet: str = "soles"                        # "soles" (the documented meshes), "ellipsoids" (one per leg) or
+                                               # "hip-meshes" (a constant-radius mesh foot under each hip)
     foot_semi_axes_m: tuple = ELLIPSOID_FOOT_SEMI_AXES_M   # ellipsoid feet: fore-aft, lateral, vertical
     foot_inward_m: float = 0.0                 # ellipsoid feet: centre this far inward of the hip's vertical
     friction_solref: tuple | None = None       # pair solreffriction (time constant s, damping ratio); elliptic only
@@ -96,8 +100,8 @@ class Variant:
         if not (isinstance(self.noslip_iterations, int) and 0 <= self.noslip_iterations <= MAX_NOSLIP_ITERATIONS):
             raise InvalidValue(f"variant {self.name}: noslip_iterations {self.noslip_iterations!r}: "
                                f"an integer in [0, {MAX_NOSLIP_ITERATIONS}]")
-        if self.feet not in ("soles", "ellipsoids"):
-            raise InvalidValue(f"variant {self.name}: feet {self.feet!r}: soles or ellipsoids")
+        if self.feet not in ("soles", "ellipsoids", "hip-meshes"):
+            raise InvalidValue(f"variant {self.name}: feet {self.feet!r}: soles, ellipsoids or hip-meshes")
         axes = tuple(self.foot_semi_axes_m)
         if len(axes) != 3 or not all(math.isfinite(a) and 0.0 < a <= 0.2 for a in axes):
             raise InvalidValue(f"variant {self.name}: foot_semi_axes_m {axes}: three semi-axes in (0, 0.2] m")
@@ -107,7 +111,9 @@ class Variant:
         if not (isinstance(self.sole_grid, int) and 2 <= self.sole_grid <= 200):
             raise InvalidValue(f"variant {self.name}: sole_grid {self.sole_grid!r}: an integer in [2, 200]")
         if self.feet == "soles" and (axes != ELLIPSOID_FOOT_SEMI_AXES_M or self.foot_inward_m):
-            raise InvalidValue(f"variant {self.name}: foot_semi_axes_m and foot_inward_m apply to feet='ellipsoids'")
+            raise InvalidValue(f"variant {self.name}: foot_semi_axes_m and foot_inward_m apply to feet under the hips")
+        if self.feet == "hip-meshes" and axes != ELLIPSOID_FOOT_SEMI_AXES_M:
+            raise InvalidValue(f"variant {self.name}: foot_semi_axes_m applies to feet='ellipsoids'")
         for name in ("torsional_patch_m", "contact_solimp_width_m", "rolling_patch_m"):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and 0.0 < v <= 0.1):
@@ -148,7 +154,8 @@ def _supply(volts: float, note: str) -> Variant:
     torque, speed = electrical.supply_servo_figures(volts)
     return Variant(f"supply-{volts:g}v",
                    f"servos at {volts:g} V ({note}): {torque:.2f} N·m stall, {math.degrees(speed):.0f} deg/s no-load "
-                   "(XM430-W350 data-sheet rows; below 11.1 V scaled by V/11.1 V)",
+                   "(XM430-W350 data-sheet rows, linear between them; outside 11.1-14.8 V the nearest row scaled by "
+                   "V/V_row)",
                    stall_torque_nm=torque, no_load_speed_rad_s=speed, supply_v=volts)
 
 
@@ -174,9 +181,10 @@ _ALL = [
     Variant("sole-in-10mm", "each sole moved 10 mm inward (inner edges 7 mm past the midline: the soles "
                             "overlap by 14 mm, possible only because robot geoms do not collide)",
             sole_lateral_shift_m=-0.010),
-    _supply(7.4, "one 2S LiPo alone, nominal; below the rated 10-14.8 V"),
-    _supply(11.1, "a 3S LiPo, nominal"),
-    _supply(12.0, "the data sheet's recommended point, a bench supply"),
+    # the supplies the robot walks on: its four cells from the firmware's low-battery limit to full
+    _supply(supply.LOW_V, "four cells at 3.2 V: the firmware's low-battery limit, the lowest supply the robot "
+                          "walks on"),
+    _supply(supply.FULL_V, "four cells at 4.2 V: a full charge, above the servo's rated 14.8 V"),
     # the servo model before the supply was settled, its numbers exactly as pengu.xml had them: the
     # study's 4.1 N·m (the 12 V stall torque) with its 354 deg/s command limit as the no-load speed
     Variant("servo-study-figures", "the study's two servo figures paired: 4.1 N·m stall (12 V) with 354 deg/s "
@@ -189,6 +197,11 @@ _ALL = [
 #: alternative models, not perturbations of the default: outside the standard set (README.md
 #: "Feet under the hips" and "Creep and the friction constraint" give what was measured on them)
 _ALTERNATIVES = [
+    # the readings of the supply before it was settled (README.md "Which supply the servos see"): each is
+    # below the firmware's low-battery limit, so the robot would not walk on it
+    _supply(7.4, "one 2S LiPo alone, nominal; below the rated 10-14.8 V"),
+    _supply(11.1, "a 3S LiPo, nominal"),
+    _supply(12.0, "the data sheet's recommended point, a bench supply"),
     Variant("feet-under-hips", "one ellipsoid foot per leg centred under its hip (semi-axes 60 x 30 x 10 mm: "
                                "curvature radii 0.36 m fore-aft, 0.09 m sideways) instead of the two soles "
                                "meeting under the COM", feet="ellipsoids"),
@@ -202,6 +215,10 @@ _ALTERNATIVES = [
                                           "radii at its lowest point (semi-axes 120 x 60 x 40 mm): the curvature "
                                           "stays above the COM height further from the bottom", feet="ellipsoids",
             foot_semi_axes_m=(0.12, 0.06, 0.04), cone="elliptic", contact_timeconst_s=0.018, rolling_patch_m=0.01),
+    Variant("feet-under-hips-mesh-patch", "feet-under-hips-patch with a mesh foot of the soles' length instead of "
+                                          "the ellipsoid (118 x 60 mm, constant radii 0.36 m fore-aft and 0.09 m "
+                                          "sideways out to its edge): the footprint kept while the foot pitches",
+            feet="hip-meshes", cone="elliptic", contact_timeconst_s=0.018, rolling_patch_m=0.01),
     Variant("sole-grid-20", "the same sole surfaces cut at 20 instead of 10 points per side (finer facets)",
             sole_grid=20),
     Variant("sole-grid-40", "the same sole surfaces cut at 40 instead of 10 points per side (finer facets)",
@@ -339,6 +356,8 @@ def apply_variant(spec, variant: Variant) -> None:
             spec.pair(name).condim = 6
     if variant.feet == "ellipsoids":
         _ellipsoid_feet(spec, variant)
+    if variant.feet == "hip-meshes":
+        _hip_mesh_feet(spec, variant)
     if variant.sole_lateral_shift_m:
         for side, sign in (("l", 1.0), ("r", -1.0)):   # + y is the left side
             for obj in (spec.geom(f"foot_{side}"), spec.geom(f"foot_{side}_visual"), spec.site(f"foot_{side}")):
@@ -366,3 +385,22 @@ def _ellipsoid_feet(spec, variant: Variant) -> None:
             geom.size = [ax, ay, az]
             geom.pos = [0.0, y, -FOOT_BELOW_PIN_M + az]
         spec.site(f"foot_{side}").pos = [0.0, y, -FOOT_BELOW_PIN_M]
+
+
+def _hip_mesh_feet(spec, variant: Variant) -> None:
+    """Replace each sole by feet.hip_foot_vertices, its lowest point where the sole's was below the
+    shin, centred under the hip (foot_inward_m inward of it); sole_radius_scale scales both radii
+    and sole_grid is its grid."""
+    import numpy as np
+
+    from pengu_sim.model import feet
+
+    verts = feet.hip_foot_vertices(feet.HIP_FOOT_RADIUS_LATERAL_M * variant.sole_radius_scale,
+                                   feet.SOLE_RADIUS_FORE_AFT_M * variant.sole_radius_scale, variant.sole_grid)
+    for side, inward_y in (("l", -1.0), ("r", 1.0)):
+        mesh = spec.mesh(f"foot_{side}")
+        mesh.file = ""
+        mesh.uservert = np.asarray(verts, dtype=np.float64).ravel().tolist()
+        y = inward_y * variant.foot_inward_m
+        for obj in (spec.geom(f"foot_{side}"), spec.geom(f"foot_{side}_visual"), spec.site(f"foot_{side}")):
+            obj.pos = [0.0, y, -feet.FOOT_BELOW_PIN_M]
