@@ -3,6 +3,7 @@ one named (sim/pengu_sim/model/README.md, "Feet under the hips, with the contact
 
     python docs/examples/patch_sensitivity.py        # ~6 min on one core
     python docs/examples/patch_sensitivity.py feet-under-hips-patch-deep   # the deeper foot
+    python docs/examples/patch_sensitivity.py feet-under-hips-patch-deep -90   # Gait R's torso lead -90 deg
 
 Each variant of the standard set (pengu_sim.model.variants.STANDARD_SET) moves
 one choice of the default model; here the same choice is moved on
@@ -20,7 +21,8 @@ support for more than half the cycle; C6's single support at least 1.5 x C1's
 (and above it: two zeros do not count);
 C6's torso lateral amplitude larger than C1's; C6's steps real (contact
 changes <= 4 per foot per stride, clearance median >= 2 mm); creep under 25 %
-of the stance travel at mu 0.1 (mean over the standing walkers).
+of the stance travel at mu 0.1 (mean over the standing walkers). A second argument sets Gait R's
+torso lead in degrees (the firmware's torso phase; default the default gait's, -50 deg).
 """
 from __future__ import annotations
 
@@ -29,10 +31,12 @@ import sys
 
 import numpy as np
 
+from pengu import constants as C
 from pengu_sim.model.variants import STANDARD_SET, Variant, get_variant
 from pengu_sim.runner import rollout_batch
 
 BASE = get_variant(sys.argv[1] if len(sys.argv) > 1 else "feet-under-hips-patch")
+TORSO_LEAD_DEG = float(sys.argv[2]) if len(sys.argv) > 2 else C.DEFAULT_TORSO_PHASE_DEG
 PHASES = np.arange(0.0, 360.0, 30.0)
 CASES = (("C1", 0.1), ("C3", 0.1), ("C4", 0.1), ("C6", 0.1), ("C1", 0.5), ("C4", 0.5))
 #: what a standard variant moves, relative to the default, carried over relatively where the
@@ -70,7 +74,8 @@ def run(variant: Variant) -> dict:
         n = PHASES.size
         rows[config, mu] = rollout_batch(config, mu, f_hz=np.full(n, 1.6), hip_phase_deg=PHASES,
                                          leg_amp_deg=np.full(n, 70.0), hip_amp_deg=np.full(n, 12.0),
-                                         hip_offset_deg=np.full(n, 30.0), variant=variant, early_stop=False)
+                                         hip_offset_deg=np.full(n, 30.0), variant=variant, early_stop=False,
+                                         torso_phase_deg=TORSO_LEAD_DEG)
     return rows
 
 
@@ -97,7 +102,9 @@ def main() -> None:
                           med(c6, "single_support_frac"), med(c6, "double_support_frac"))
         t1, t6 = med(c1, "torso_lateral_amp_m"), med(c6, "torso_lateral_amp_m")
         clr6, chg6 = med(c6, "clear_med_m"), med(c6, "contact_changes_per_stride")
-        creep = [x for (cfg, mu), r in rows.items() if mu == 0.1 for x in r["stance_creep_frac"][~r["fell"]]]
+        # NaN where the slip meter has no friction-limit test (pengu_sim.slip): "–", not measured
+        creep = [x for (cfg, mu), r in rows.items() if mu == 0.1 for x in r["stance_creep_frac"][~r["fell"]]
+                 if np.isfinite(x)]
         creep_mean = float(np.nanmean(creep)) if creep else float("nan")
         both = not (np.isnan(s1) or np.isnan(s6))
         print(f"| {v.name} | {stand}/{total} | {s1:.2f} / {d1:.2f} | {s6:.2f} / {d6:.2f} | {1e3 * clr6:.1f} / {chg6:.1f} | "
