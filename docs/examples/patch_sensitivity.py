@@ -32,37 +32,23 @@ import sys
 import numpy as np
 
 from pengu import constants as C
-from pengu_sim.model.variants import STANDARD_SET, Variant, get_variant
+from pengu_sim.model.variants import STANDARD_SET, Variant, compose, get_variant
 from pengu_sim.runner import rollout_batch
 
 BASE = get_variant(sys.argv[1] if len(sys.argv) > 1 else "feet-under-hips-patch")
 TORSO_LEAD_DEG = float(sys.argv[2]) if len(sys.argv) > 2 else C.DEFAULT_TORSO_PHASE_DEG
 PHASES = np.arange(0.0, 360.0, 30.0)
 CASES = (("C1", 0.1), ("C3", 0.1), ("C4", 0.1), ("C6", 0.1), ("C1", 0.5), ("C4", 0.5))
-#: what a standard variant moves, relative to the default, carried over relatively where the
-#: patch model has its own value (time constant, damping ratio), as is otherwise
-RELATIVE = {"contact_timeconst_s", "contact_dampratio"}
-
-
 def composed() -> list[Variant]:
-    default = Variant("default", "")
+    """The base, then each moved choice of the standard set composed on it (variants.compose), labelled
+    by the choice; the flipped cone also at the 0.03 s that sinks as deep; then the patch x 1/2 and x 2."""
     out = [BASE]
     for name in STANDARD_SET[1:]:
-        var = get_variant(name)
-        changes = {}
-        for f in dataclasses.fields(Variant):
-            if f.name in ("name", "description"):
-                continue
-            v, d = getattr(var, f.name), getattr(default, f.name)
-            if v == d:
-                continue
-            changes[f.name] = getattr(BASE, f.name) * v / d if f.name in RELATIVE else v
-        if changes.get("cone") == "elliptic":    # the base is elliptic already: flip it
-            changes["cone"] = "pyramidal"
-            out.append(dataclasses.replace(BASE, name="cone-pyramidal (0.03 s)", contact_timeconst_s=0.03,
-                                           **{k: v for k, v in changes.items() if k != "contact_timeconst_s"}))
-            name = "cone-pyramidal (0.018 s)"
-        out.append(dataclasses.replace(BASE, name=name, **changes))
+        var = compose(BASE, get_variant(name))
+        if var.cone != BASE.cone:
+            out.append(dataclasses.replace(var, name=f"cone-{var.cone} (0.03 s)", contact_timeconst_s=0.03))
+            name = f"cone-{var.cone} ({var.contact_timeconst_s:g} s)"
+        out.append(dataclasses.replace(var, name=name))
     for k in (0.5, 2.0):
         out.append(dataclasses.replace(BASE, name=f"patch x {k:g}", rolling_patch_m=BASE.rolling_patch_m * k))
     return out

@@ -151,7 +151,8 @@ def _refuse_like_the_firmware(cfg, f_hz, phase_deg, leg_amp_deg, hip_amp_deg, hi
               help="When the seeded pose perturbation is applied (default gait_start; reset = before the settle).")
 @click.option("--variant", default="default", show_default=True, metavar="NAME",
               help="Model variant (sim/pengu_sim/model/README.md, 'Model variants'), e.g. cone-elliptic, "
-                   "or a servo or contact parameter file of `pengu sim fit` (FILE.json; docs/sim-to-real.md).")
+                   "BASE+NAME (NAME's change moved onto the model BASE), or a servo or contact parameter file "
+                   "of `pengu sim fit` (FILE.json; docs/sim-to-real.md).")
 @click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True,
               help="Seed of the IMU noise, its clock phase and the perturbation.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (sweep column names).")

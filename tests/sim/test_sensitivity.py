@@ -111,3 +111,13 @@ def test_findings_are_the_study_pattern_on_the_walkers():
     table = sens.findings_markdown(["a", "b"], [study, soles])
     assert table[2].startswith("| `a` | yes | yes | yes | yes | yes | yes |")
     assert table[-1] == "| holds in | 2 of 2 | 1 of 2 | 1 of 2 | 2 of 2 | 2 of 2 | 1 of 2 |"
+
+
+def test_creep_finding_is_not_measurable_where_the_meter_has_no_test():
+    """NaN creep on every walker (the slip meter refuses the feet, pengu_sim.slip) is "–", not a failure;
+    one measured share over the limit still fails it."""
+    nan = float("nan")
+    rows = [_row("C1", False, 0.1, nan), _row("C6", False, 0.12, nan)]
+    assert sens.findings(rows)["creep < 25 %"] is None
+    assert sens.findings([_row("C1", False, 0.1, 0.2), _row("C6", False, 0.12, 0.3)])["creep < 25 %"] is False
+    assert sens.findings([_row("C1", False, 0.1, 0.2), _row("C6", False, 0.12, 0.1)])["creep < 25 %"] is True

@@ -463,3 +463,49 @@ def test_sole_grid_variants_cut_the_same_surface_finer():
     assert "sole-grid-40" not in STANDARD_SET
     with pytest.raises(InvalidValue, match="sole_grid 1: an integer"):
         Variant("x", "x", sole_grid=1)
+
+
+def test_compose_moves_a_standard_choice_onto_another_model():
+    """BASE+MOVED: what MOVED changes of the default, BASE gets (the contact's time constant and damping
+    ratio and the radius scale relative, the placement shifted, the rest set; the cone flipped);
+    composing on the default is the moved variant itself, so its rows stay the standard set's."""
+    from pengu_sim.model.variants import compose
+
+    base = get_variant("feet-under-hips-patch-deep")
+    tc = get_variant("feet-under-hips-patch-deep+contact-tc-0.02")
+    assert tc.name == "feet-under-hips-patch-deep+contact-tc-0.02"
+    assert tc.contact_timeconst_s == pytest.approx(base.contact_timeconst_s * 0.02 / 0.03)
+    assert tc.cone == base.cone == "elliptic" and tc.rolling_patch_m == base.rolling_patch_m
+    assert tc.foot_semi_axes_m == base.foot_semi_axes_m and tc.feet == base.feet
+    assert get_variant("feet-under-hips-patch-deep+cone-elliptic").cone == "pyramidal"   # flipped
+    assert get_variant("feet-under-hips-patch+cone-elliptic").contact_timeconst_s == base.contact_timeconst_s
+    shifted = compose(Variant("b", "b", sole_lateral_shift_m=0.004, sole_radius_scale=1.1), VARIANTS["sole-out-10mm"])
+    assert shifted.sole_lateral_shift_m == pytest.approx(0.014) and shifted.sole_radius_scale == 1.1
+    scaled = compose(Variant("b", "b", sole_radius_scale=1.1), VARIANTS["sole-radii-0.8"])
+    assert scaled.sole_radius_scale == pytest.approx(0.88)
+    supply = get_variant("feet-under-hips-patch+supply-12.8v")
+    assert (supply.supply_v, supply.stall_torque_nm) == (VARIANTS["supply-12.8v"].supply_v,
+                                                           VARIANTS["supply-12.8v"].stall_torque_nm)
+    for name in STANDARD_SET:
+        assert compose(VARIANTS["default"], VARIANTS[name]) is VARIANTS[name]
+    assert get_variant("default+impratio-10") is VARIANTS["impratio-10"]
+    two = get_variant("feet-under-hips-patch+impratio-10+timestep-0.5ms")
+    assert (two.impratio, two.timestep_s, two.feet) == (10.0, 0.0005, "ellipsoids")
+    with pytest.raises(InvalidValue, match="unknown model variant 'feet-under-hips-patch\\+slushy'"):
+        get_variant("feet-under-hips-patch+slushy")
+    # the composed model is the base model with the moved choice: here the solver's impratio alone
+    m0, m1 = build_model("C6", 0.1, variant=base), build_model("C6", 0.1, variant="feet-under-hips-patch-deep+impratio-10")
+    assert m1.opt.impratio == 10.0 and m0.opt.impratio == 1.0
+    assert np.array_equal(m0.geom_size, m1.geom_size) and np.array_equal(m0.pair_solref, m1.pair_solref)
+
+
+def test_sensitivity_base_runs_the_model_then_the_choices_moved_onto_it():
+    from pengu.cli.main import cli as main
+
+    res = CliRunner().invoke(main, ["sim", "sensitivity", "--base", "feet-under-hips-patch", "--variants",
+                                    "default,impratio-10", "--no-sweep", "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    assert [s["variant"] for s in out["summary"]] == ["feet-under-hips-patch", "feet-under-hips-patch+impratio-10"]
+    assert {r["variant"] for r in out["rows"]} == {"feet-under-hips-patch", "feet-under-hips-patch+impratio-10"}
+    assert all(s["rollouts"] == 6 for s in out["summary"])

@@ -27,7 +27,7 @@ identity: folders of different variants are never mixed) and in every row
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 from pengu import constants, supply
 from pengu.errors import InvalidValue
@@ -236,8 +236,46 @@ ALTERNATIVES: tuple[str, ...] = tuple(v.name for v in _ALTERNATIVES)
 DEFAULT = "default"
 
 
+#: fields a moved choice scales relative to the default (the base's value x moved / default) and
+#: shifts (base + moved - default); every other field it changes, it sets
+_SCALED = ("contact_timeconst_s", "contact_dampratio", "sole_radius_scale")
+_SHIFTED = ("sole_lateral_shift_m",)
+#: joins a base model and a moved choice in a composed variant's name: "BASE+MOVED"
+COMPOSE_SEP = "+"
+
+
+def compose(base: Variant, moved: Variant) -> Variant:
+    """moved's change of the default model applied to base instead ("BASE+MOVED"): what moved
+    changes relative to the default, base gets, scaled (the contact's time constant and damping
+    ratio, the radius scale: base x moved / default), shifted (the feet's placement) or set (any
+    other field); a moved cone flips base's (an elliptic base goes pyramidal). The standard set
+    composed on an alternative model is that model's sensitivity check (README.md "Model
+    variants"). compose(default, moved) is moved itself."""
+    if base.is_default:
+        return moved
+    default = Variant(DEFAULT, "")
+    changes = {}
+    for name in Variant.__dataclass_fields__:
+        if name in ("name", "description"):
+            continue
+        m, d, b = getattr(moved, name), getattr(default, name), getattr(base, name)
+        if m == d:
+            continue
+        if name == "cone":
+            changes[name] = d if b == m else m
+        elif name in _SCALED:
+            changes[name] = b * m / d
+        elif name in _SHIFTED:
+            changes[name] = b + m - d
+        else:
+            changes[name] = m
+    return replace(base, name=f"{base.name}{COMPOSE_SEP}{moved.name}",
+                   description=f"{base.description}; moved: {moved.description}", **changes)
+
+
 def get_variant(variant: "str | Variant | None") -> Variant:
-    """A Variant from its name (or itself; None = default); an unknown name is one InvalidValue line."""
+    """A Variant from its name (or itself; None = default), "BASE+MOVED" for a moved choice
+    composed on a base (compose); an unknown name is one InvalidValue line."""
     if variant is None:
         return VARIANTS[DEFAULT]
     if isinstance(variant, Variant):
@@ -245,6 +283,12 @@ def get_variant(variant: "str | Variant | None") -> Variant:
     key = str(variant).strip().lower()
     if key in VARIANTS:
         return VARIANTS[key]
+    parts = key.split(COMPOSE_SEP)
+    if len(parts) > 1 and all(p in VARIANTS for p in parts):
+        out = VARIANTS[parts[0]]
+        for p in parts[1:]:
+            out = compose(out, VARIANTS[p])
+        return out
     text = str(variant).strip()
     if text.lower().endswith(".json") or FILE_HASH_SEP in text:
         return fit_file_variant(text)

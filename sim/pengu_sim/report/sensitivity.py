@@ -1,6 +1,7 @@
 """`pengu sim sensitivity`: the documented walkers across the model variants.
 
     pengu sim sensitivity [--variants default,cone-elliptic,...] [--seeds 3] [--workers 2] [--json]
+    pengu sim sensitivity --base feet-under-hips-patch-deep        # the standard set moved on another model
 
 Runs the default gait (protocol/robot.toml [default_gait]: 1.60 Hz, hip phase
 240°, A_leg 70°, A_hip 12°, offset 30°; the documented walkers of
@@ -28,6 +29,11 @@ A_leg 70°, A_hip 12°, offset 30°, seed 0 — on C1, C3, C4, C6 at μ = 0.1,
 workers, docs/sensitivity.md); per variant the successful and robust counts (the sweep's
 edge rule on each configuration's plane, phase not circular) and the mean
 forward speed of the top 5 % of the successful rows.
+
+``--base MODEL`` checks another model the same way: the model itself, then
+each variant's change of the default composed on it
+(pengu_sim.model.variants.compose, variants named "MODEL+VARIANT"; an
+elliptic model's cone flips to pyramidal).
 """
 from __future__ import annotations
 
@@ -157,6 +163,8 @@ def findings(rows: list[dict]) -> dict[str, bool | None]:
         return bool(test())
 
     creep = [r["stance_creep_frac"] for r in rows if r["mu"] == 0.1 and not r["fell"]]
+    if not any(math.isfinite(c) for c in creep):   # not measured (the slip meter has no test: NaN)
+        creep = []
     return {
         FINDINGS[0][0]: not any(r["fell"] for r in rows),
         FINDINGS[1][0]: None if c1["double_support_frac"] is None else c1["double_support_frac"] > 0.5,
@@ -228,8 +236,11 @@ def _task(args):
               help="Also run the reduced sweep per variant (C1, C3, C4, C6 at mu 0.1, f 1.50-1.70 x phase 220-270).")
 @click.option("--workers", type=click.IntRange(1, 256), default=1, show_default=True,
               help="Processes (one variant each at a time).")
+@click.option("--base", default="default", show_default=True, metavar="MODEL",
+              help="The model the variants move (e.g. an alternative model, feet-under-hips-patch-deep): "
+                   "run it, then each variant's change composed on it (MODEL+VARIANT).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (per-variant summary and every row).")
-def sensitivity(variants, seeds, sweep, workers, as_json):
+def sensitivity(variants, seeds, sweep, workers, base, as_json):
     """The documented walkers (the default gait) across model variants: falls, speed, clearance,
     support fractions, slip per variant.
 
@@ -237,13 +248,17 @@ def sensitivity(variants, seeds, sweep, workers, as_json):
     (6 x N rollouts of 15 s each per variant; about 2 s of CPU per rollout, 4 at the 0.5 ms step);
     and a reduced sweep per variant (successful / robust counts and top-5 % speed of an
     f x phase plane of 30 controllers around the default gait on C1, C3, C4, C6 at mu 0.1).
+    With --base MODEL: MODEL first, then each variant's change moved onto it (MODEL+VARIANT).
     """
     from pengu.errors import InvalidValue
-    from pengu_sim.model.variants import STANDARD_SET, get_variant
+    from pengu_sim.model.variants import COMPOSE_SEP, DEFAULT, STANDARD_SET, get_variant
 
     names = STANDARD_SET if not variants else tuple(get_variant(v).name for v in variants.split(",") if v.strip())
     if not names:
         raise InvalidValue(f"--variants {variants!r}: name at least one of {', '.join(STANDARD_SET)}")
+    base_name = get_variant(base).name
+    if base_name != DEFAULT:   # the base first, then each variant's change composed on it
+        names = (base_name,) + tuple(f"{base_name}{COMPOSE_SEP}{n}" for n in names if n != DEFAULT)
     if workers > 1:
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor

@@ -152,8 +152,10 @@ def _progress(console, enabled: bool, header: str | None = None, quiet: bool = F
 @click.option("--no-perturb", is_flag=True, help="No seeded pose perturbation (= --criteria perturb=off).")
 @click.option("--variant", default="default", show_default=True, metavar="NAME",
               help="Model variant (sim/pengu_sim/model/README.md, 'Model variants'), e.g. cone-elliptic, "
-                   "supply-7.4v, or a servo or contact parameter file of `pengu sim fit` (FILE.json, named "
-                   "PATH@SHA by its content); recorded in the manifest and every row, fixed per folder.")
+                   "supply-12.8v, BASE+NAME (NAME's change moved onto the model BASE, e.g. "
+                   "feet-under-hips-patch-deep+impratio-10), or a servo or contact parameter file of `pengu sim "
+                   "fit` (FILE.json, named PATH@SHA by its content); recorded in the manifest and every row, "
+                   "fixed per folder.")
 @click.option("--replicas", type=click.IntRange(1, 1000), default=1, show_default=True,
               help="Seed replicas: every grid point run K times with the IMU-noise and pose-perturbation seed "
                    "redrawn (replica r = seed r; 1 = a single run); part of the grid, fixed per folder.")
