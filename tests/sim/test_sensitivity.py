@@ -121,3 +121,34 @@ def test_creep_finding_is_not_measurable_where_the_meter_has_no_test():
     assert sens.findings(rows)["creep < 25 %"] is None
     assert sens.findings([_row("C1", False, 0.1, 0.2), _row("C6", False, 0.12, 0.3)])["creep < 25 %"] is False
     assert sens.findings([_row("C1", False, 0.1, 0.2), _row("C6", False, 0.12, 0.1)])["creep < 25 %"] is True
+
+
+def test_walkers_and_the_sweep_band_move_with_the_gait(monkeypatch):
+    """--f and --phase: the walkers at that gait, the reduced sweep's phase band moved with the phase
+    (modulo 360, neighbours kept in order); out-of-range values are refused with their range."""
+    import numpy as np
+
+    from pengu.cli.main import cli as main
+    from pengu_sim import runner
+
+    assert sens.sweep_phases_deg() == sens.SWEEP_PHASE_DEG
+    assert sens.sweep_phases_deg(340.0) == (320.0, 330.0, 340.0, 350.0, 0.0, 10.0)
+    assert sens._band(sens.SWEEP_PHASE_DEG) == "220-270" and sens._band((350.0, 0.0)) == "350/0"
+    seen = []
+
+    def fake(config, mu, *, f_hz, hip_phase_deg, **kw):
+        seen.append((config, tuple(np.atleast_1d(f_hz)), tuple(np.atleast_1d(hip_phase_deg))))
+        n = len(f_hz)
+        nan = np.full(n, np.nan)
+        return {k: nan for k in sens.ROW_FIELDS} | {"success": np.ones(n, bool), "fell": np.zeros(n, bool),
+                                                     "fwd_speed_m_s": np.full(n, 0.1)}
+
+    monkeypatch.setattr(runner, "rollout_batch", fake)
+    rows = sens.run_variant("default", 1, 1.65, 340.0)
+    assert len(rows) == len(sens.CASES) and all(s[1:] == ((1.65,), (340.0,)) for s in seen)
+    seen.clear()
+    sens.run_sweep_variant("default", 340.0)
+    assert set(seen[0][2]) == {320.0, 330.0, 340.0, 350.0, 0.0, 10.0}
+    for args, fragment in ((["--phase", "400"], "400"), (["--f", "9"], "9")):
+        res = CliRunner().invoke(main, ["sim", "sensitivity", "--no-sweep", *args])
+        assert res.exit_code != 0 and fragment in res.output and "Traceback" not in res.output

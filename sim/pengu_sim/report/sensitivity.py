@@ -1,7 +1,7 @@
 """`pengu sim sensitivity`: the documented walkers across the model variants.
 
     pengu sim sensitivity [--variants default,cone-elliptic,...] [--seeds 3] [--workers 2] [--json]
-    pengu sim sensitivity --base feet-under-hips-patch-deep        # the standard set moved on another model
+    pengu sim sensitivity --base feet-under-hips-patch-deep --f 1.65 --phase 340   # another model, its walkers
 
 Runs the default gait (protocol/robot.toml [default_gait]: 1.60 Hz, hip phase
 240°, A_leg 70°, A_hip 12°, offset 30°; the documented walkers of
@@ -33,7 +33,9 @@ forward speed of the top 5 % of the successful rows.
 ``--base MODEL`` checks another model the same way: the model itself, then
 each variant's change of the default composed on it
 (pengu_sim.model.variants.compose, variants named "MODEL+VARIANT"; an
-elliptic model's cone flips to pyramidal).
+elliptic model's cone flips to pyramidal). ``--f`` and ``--phase`` move the
+walkers to another stride frequency and hip phase (where that model walks;
+the reduced sweep's phase band moves with the phase, modulo 360°).
 """
 from __future__ import annotations
 
@@ -72,18 +74,21 @@ FINDINGS = (
 )
 
 
-def run_variant(variant: str, seeds: int) -> list[dict]:
-    """The walkers' rows for one variant: one dict per (config, mu, seed)."""
+def run_variant(variant: str, seeds: int, f_hz: float | None = None, phase_deg: float | None = None) -> list[dict]:
+    """The walkers' rows for one variant: one dict per (config, mu, seed); the default gait, or at
+    f_hz and phase_deg where given."""
     import numpy as np
 
     from pengu import constants as C
     from pengu_sim import runner
 
+    f_hz = C.DEFAULT_FREQ_HZ if f_hz is None else f_hz
+    phase_deg = C.DEFAULT_HIP_PHASE_DEG if phase_deg is None else phase_deg
     out = []
     for config, mu in CASES:
         model = runner.build_rollout_model(config, mu, variant=variant)
         for seed in range(seeds):
-            rows = runner.rollout_batch(config, mu, f_hz=[C.DEFAULT_FREQ_HZ], hip_phase_deg=[C.DEFAULT_HIP_PHASE_DEG],
+            rows = runner.rollout_batch(config, mu, f_hz=[f_hz], hip_phase_deg=[phase_deg],
                                         leg_amp_deg=[C.DEFAULT_LEG_AMP_DEG], hip_amp_deg=[C.DEFAULT_HIP_AMP_DEG],
                                         hip_offset_deg=[C.DEFAULT_HIP_OFFSET_DEG], model=model, variant=variant,
                                         seed=seed)
@@ -95,8 +100,18 @@ def run_variant(variant: str, seeds: int) -> list[dict]:
     return out
 
 
-def run_sweep_variant(variant: str) -> dict:
-    """The reduced sweep of one variant (module doc): {config: {"successful", "robust", "top5_speed_m_s"}}."""
+def sweep_phases_deg(phase_deg: float | None = None) -> tuple[float, ...]:
+    """The reduced sweep's hip phases: SWEEP_PHASE_DEG, moved with the walkers' phase off the default's
+    (modulo 360°, the firmware's range; the order kept, so neighbours stay neighbours)."""
+    from pengu import constants as C
+
+    shift = 0.0 if phase_deg is None else phase_deg - C.DEFAULT_HIP_PHASE_DEG
+    return tuple((p + shift) % 360.0 for p in SWEEP_PHASE_DEG)
+
+
+def run_sweep_variant(variant: str, phase_deg: float | None = None) -> dict:
+    """The reduced sweep of one variant (module doc): {config: {"successful", "robust", "top5_speed_m_s"}};
+    its phase band moved with the walkers' phase_deg where given (sweep_phases_deg)."""
     import numpy as np
 
     from pengu import constants as C
@@ -104,8 +119,9 @@ def run_sweep_variant(variant: str) -> dict:
     from pengu_sim.report.analysis import top_fraction_idx
     from pengu_sim.sweep.robust import robust_plane
 
-    f = np.repeat(np.array(SWEEP_F_HZ), len(SWEEP_PHASE_DEG))
-    ph = np.tile(np.array(SWEEP_PHASE_DEG), len(SWEEP_F_HZ))
+    phases = sweep_phases_deg(phase_deg)
+    f = np.repeat(np.array(SWEEP_F_HZ), len(phases))
+    ph = np.tile(np.array(phases), len(SWEEP_F_HZ))
     n = f.size
     out = {}
     for config in SWEEP_CONFIGS:
@@ -114,7 +130,7 @@ def run_sweep_variant(variant: str) -> dict:
                                     hip_amp_deg=np.full(n, C.DEFAULT_HIP_AMP_DEG),
                                     hip_offset_deg=np.full(n, C.DEFAULT_HIP_OFFSET_DEG), variant=variant)
         ok = np.asarray(rows["success"], dtype=bool)
-        rob = robust_plane(ok.reshape(len(SWEEP_F_HZ), len(SWEEP_PHASE_DEG)), False).reshape(-1)
+        rob = robust_plane(ok.reshape(len(SWEEP_F_HZ), len(phases)), False).reshape(-1)
         speed = np.asarray(rows["fwd_speed_m_s"], dtype=float)
         top = top_fraction_idx(speed, ok)
         out[config] = {"successful": int(ok.sum()), "robust": int(rob.sum()),
@@ -222,9 +238,16 @@ def sweep_markdown(names, sweeps: list[dict]) -> list[str]:
     return out
 
 
+def _band(phases) -> str:
+    """'220-270' for an increasing band, '330/340/350/0/10/20' where it wraps past 360."""
+    if all(a < b for a, b in zip(phases, phases[1:])):
+        return f"{phases[0]:g}-{phases[-1]:g}"
+    return "/".join(f"{p:g}" for p in phases)
+
+
 def _task(args):
-    variant, seeds, sweep = args
-    return run_variant(variant, seeds), (run_sweep_variant(variant) if sweep else None)
+    variant, seeds, sweep, f_hz, phase_deg = args
+    return run_variant(variant, seeds, f_hz, phase_deg), (run_sweep_variant(variant, phase_deg) if sweep else None)
 
 
 @click.command()
@@ -239,8 +262,13 @@ def _task(args):
 @click.option("--base", default="default", show_default=True, metavar="MODEL",
               help="The model the variants move (e.g. an alternative model, feet-under-hips-patch-deep): "
                    "run it, then each variant's change composed on it (MODEL+VARIANT).")
+@click.option("--f", "f_hz", type=click.FloatRange(0.2, 4.0), default=None, metavar="HZ",
+              help="The walkers' stride frequency [Hz] (default: the default gait's, 1.6).")
+@click.option("--phase", "phase_deg", type=click.FloatRange(0.0, 360.0), default=None, metavar="DEG",
+              help="The walkers' hip phase [deg] (default: the default gait's, 240); the reduced sweep's phase "
+                   "band moves with it. For a model whose robust region lies elsewhere (--base).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (per-variant summary and every row).")
-def sensitivity(variants, seeds, sweep, workers, base, as_json):
+def sensitivity(variants, seeds, sweep, workers, base, f_hz, phase_deg, as_json):
     """The documented walkers (the default gait) across model variants: falls, speed, clearance,
     support fractions, slip per variant.
 
@@ -248,8 +276,10 @@ def sensitivity(variants, seeds, sweep, workers, base, as_json):
     (6 x N rollouts of 15 s each per variant; about 2 s of CPU per rollout, 4 at the 0.5 ms step);
     and a reduced sweep per variant (successful / robust counts and top-5 % speed of an
     f x phase plane of 30 controllers around the default gait on C1, C3, C4, C6 at mu 0.1).
-    With --base MODEL: MODEL first, then each variant's change moved onto it (MODEL+VARIANT).
+    With --base MODEL: MODEL first, then each variant's change moved onto it (MODEL+VARIANT);
+    --f and --phase move the walkers (and the sweep's phase band) to where that model walks.
     """
+    from pengu import constants as C
     from pengu.errors import InvalidValue
     from pengu_sim.model.variants import COMPOSE_SEP, DEFAULT, STANDARD_SET, get_variant
 
@@ -264,9 +294,9 @@ def sensitivity(variants, seeds, sweep, workers, base, as_json):
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
-            done = list(pool.map(_task, [(n, seeds, sweep) for n in names]))
+            done = list(pool.map(_task, [(n, seeds, sweep, f_hz, phase_deg) for n in names]))
     else:
-        done = [_task((n, seeds, sweep)) for n in names]
+        done = [_task((n, seeds, sweep, f_hz, phase_deg)) for n in names]
     results = [d[0] for d in done]
     sweeps = [d[1] for d in done]
     summary = [summarize(n, rows) for n, rows in zip(names, results)]
@@ -280,16 +310,23 @@ def sensitivity(variants, seeds, sweep, workers, base, as_json):
                 return [finite(v) for v in o]
             return o
 
-        click.echo(json.dumps(finite({"cases": [list(c) for c in CASES], "seeds": seeds, "summary": summary,
+        gait = {"f_hz": C.DEFAULT_FREQ_HZ if f_hz is None else f_hz,
+                "hip_phase_deg": C.DEFAULT_HIP_PHASE_DEG if phase_deg is None else phase_deg}
+        click.echo(json.dumps(finite({"cases": [list(c) for c in CASES], "seeds": seeds, "gait": gait,
+                                      "summary": summary,
                                       "rows": [r for rows in results for r in rows],
                                       "sweep": dict(zip(names, sweeps)) if sweep else None})))
         return
-    click.echo(f"default gait on {', '.join(f'{c} μ{m:g}' for c, m in CASES)}, seeds 0..{seeds - 1}:")
+    gait = "default gait" if f_hz is None and phase_deg is None else (
+        f"gait f {C.DEFAULT_FREQ_HZ if f_hz is None else f_hz:g} Hz, hip phase "
+        f"{C.DEFAULT_HIP_PHASE_DEG if phase_deg is None else phase_deg:g}°, the default's amplitudes and offset")
+    click.echo(f"{gait} on {', '.join(f'{c} μ{m:g}' for c, m in CASES)}, seeds 0..{seeds - 1}:")
     click.echo("\n".join(markdown(summary)))
     click.echo("\nfindings (from the walkers at μ 0.1; " + "; ".join(f"{k}: {d}" for k, d in FINDINGS) + "):")
     click.echo("\n".join(findings_markdown(names, results)))
     if sweep:
         click.echo(f"\nreduced sweep at μ {SWEEP_MU:g}: f {SWEEP_F_HZ[0]:g}-{SWEEP_F_HZ[-1]:g} Hz x phase "
-                   f"{SWEEP_PHASE_DEG[0]:g}-{SWEEP_PHASE_DEG[-1]:g} deg, {len(SWEEP_F_HZ) * len(SWEEP_PHASE_DEG)} "
+                   f"{_band(sweep_phases_deg(phase_deg))} deg, "
+                   f"{len(SWEEP_F_HZ) * len(SWEEP_PHASE_DEG)} "
                    "controllers per configuration:")
         click.echo("\n".join(sweep_markdown(names, sweeps)))
