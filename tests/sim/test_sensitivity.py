@@ -149,6 +149,7 @@ def test_walkers_and_the_sweep_band_move_with_the_gait(monkeypatch):
     seen.clear()
     sens.run_sweep_variant("default", 340.0)
     assert set(seen[0][2]) == {320.0, 330.0, 340.0, 350.0, 0.0, 10.0}
-    for args, fragment in ((["--phase", "400"], "400"), (["--f", "9"], "9")):
+    for args, fragment in ((["--phase", "400"], "400"), (["--f", "9"], "9"), (["--f", "nan"], "--f nan"),
+                           (["--phase", "nan"], "--phase nan")):
         res = CliRunner().invoke(main, ["sim", "sensitivity", "--no-sweep", *args])
         assert res.exit_code != 0 and fragment in res.output and "Traceback" not in res.output
