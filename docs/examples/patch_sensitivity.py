@@ -39,6 +39,8 @@ BASE = get_variant(sys.argv[1] if len(sys.argv) > 1 else "feet-under-hips-patch"
 TORSO_LEAD_DEG = float(sys.argv[2]) if len(sys.argv) > 2 else C.DEFAULT_TORSO_PHASE_DEG
 PHASES = np.arange(0.0, 360.0, 30.0)
 CASES = (("C1", 0.1), ("C3", 0.1), ("C4", 0.1), ("C6", 0.1), ("C1", 0.5), ("C4", 0.5))
+
+
 def composed() -> list[Variant]:
     """The base, then each moved choice of the standard set composed on it (variants.compose), labelled
     by the choice; the flipped cone also at the 0.03 s that sinks as deep; then the patch x 1/2 and x 2."""

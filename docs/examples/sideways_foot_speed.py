@@ -32,6 +32,7 @@ import numpy as np
 from pengu import constants as C
 from pengu_sim.report.analysis import top_fraction_idx
 from pengu_sim.report.hardware import CONFIGS, hardware_table
+from pengu_sim.rollout.criteria import Criteria
 from pengu_sim.runner import rollout_batch
 from pengu_sim.sweep.store import load_table
 
@@ -49,9 +50,9 @@ def _normal(h: np.ndarray) -> np.ndarray:
 
 
 def strides(tr: dict, i: int, f_hz: float) -> list[tuple[int, int]]:
-    """The whole strides of rollout i's metric window (1 s after the gait start to its end), as
+    """The whole strides of rollout i's metric window (the criteria's warm-up after the gait start to its end), as
     (first, last) trace ticks: the sweep's stride boundaries (pengu_sim.metrics)."""
-    k0 = int(round(1.0 * TICKS_PER_S))
+    k0 = int(round(Criteria().warmup_s * TICKS_PER_S))
     kb = np.round(k0 + np.arange(1000) * TICKS_PER_S / f_hz).astype(int)
     kb = kb[kb <= int(tr["k_end"][i])]
     return list(zip(kb[:-1], kb[1:]))

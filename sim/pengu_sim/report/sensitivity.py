@@ -289,6 +289,9 @@ def sensitivity(variants, seeds, sweep, workers, base, f_hz, phase_deg, as_json)
     names = STANDARD_SET if not variants else tuple(get_variant(v).name for v in variants.split(",") if v.strip())
     if not names:
         raise InvalidValue(f"--variants {variants!r}: name at least one of {', '.join(STANDARD_SET)}")
+    default_gait = f_hz is None and phase_deg is None
+    f_hz = C.DEFAULT_FREQ_HZ if f_hz is None else f_hz
+    phase_deg = C.DEFAULT_HIP_PHASE_DEG if phase_deg is None else phase_deg
     base_name = get_variant(base).name
     if base_name != DEFAULT:   # the base first, then each variant's change composed on it
         names = (base_name,) + tuple(f"{base_name}{COMPOSE_SEP}{n}" for n in names if n != DEFAULT)
@@ -313,16 +316,14 @@ def sensitivity(variants, seeds, sweep, workers, base, f_hz, phase_deg, as_json)
                 return [finite(v) for v in o]
             return o
 
-        gait = {"f_hz": C.DEFAULT_FREQ_HZ if f_hz is None else f_hz,
-                "hip_phase_deg": C.DEFAULT_HIP_PHASE_DEG if phase_deg is None else phase_deg}
-        click.echo(json.dumps(finite({"cases": [list(c) for c in CASES], "seeds": seeds, "gait": gait,
+        click.echo(json.dumps(finite({"cases": [list(c) for c in CASES], "seeds": seeds,
+                                      "gait": {"f_hz": f_hz, "hip_phase_deg": phase_deg},
                                       "summary": summary,
                                       "rows": [r for rows in results for r in rows],
                                       "sweep": dict(zip(names, sweeps)) if sweep else None})))
         return
-    gait = "default gait" if f_hz is None and phase_deg is None else (
-        f"gait f {C.DEFAULT_FREQ_HZ if f_hz is None else f_hz:g} Hz, hip phase "
-        f"{C.DEFAULT_HIP_PHASE_DEG if phase_deg is None else phase_deg:g}°, the default's amplitudes and offset")
+    gait = "default gait" if default_gait else (
+        f"gait f {f_hz:g} Hz, hip phase {phase_deg:g}°, the default's amplitudes and offset")
     click.echo(f"{gait} on {', '.join(f'{c} μ{m:g}' for c, m in CASES)}, seeds 0..{seeds - 1}:")
     click.echo("\n".join(markdown(summary)))
     click.echo("\nfindings (from the walkers at μ 0.1; " + "; ".join(f"{k}: {d}" for k, d in FINDINGS) + "):")
