@@ -21,6 +21,11 @@ stride and the torso lateral amplitude. Then the sensitivity check's findings on
 support >= 1.5 x C1's, C6's larger torso sway, real steps for C1 and C6); creep is not measured
 on these feet (the elliptic cone's boundary holds the rolling torque), so it reads "-".
 
+Then a check of the reading the README gives (that a foot unloads by the robot's rolling
+momentum, which the stride frequency drives): C1 and C6 at the model's own placement, A_hip 12
+deg, the stride frequency 1.4-2.0 Hz, the same seeds; falls, speed, single support, clearance,
+contact changes, torso lateral amplitude.
+
 model/README.md, "Where the foot sits under the hip", gives what it measured.
 """
 from __future__ import annotations
@@ -41,15 +46,16 @@ SEEDS = range(5)
 F_HZ, PHASE_DEG, LEG_AMP_DEG, HIP_OFFSET_DEG = 1.65, 340.0, 70.0, 30.0
 HIP_AMPS_DEG = (12.0, 20.0, 28.0)
 INWARD_MM = (-10.0, -5.0, -2.0, 0.0, 2.0, 5.0, 10.0)
+FREQS_HZ = (1.4, 1.5, 1.6, 1.65, 1.7, 1.8, 1.9, 2.0)
 
 
-def walker_rows(variant, hip_amp_deg: float) -> list[dict]:
+def walker_rows(variant, hip_amp_deg: float, configs=CONFIGS, f_hz: float = F_HZ) -> list[dict]:
     """One row per (config, seed) in the sensitivity check's row format (its ``findings`` reads them)."""
     out = []
-    for config in CONFIGS:
+    for config in configs:
         model = build_rollout_model(config, MU, variant=variant)
         for seed in SEEDS:
-            r = rollout_batch(config, MU, f_hz=[F_HZ], hip_phase_deg=[PHASE_DEG], leg_amp_deg=[LEG_AMP_DEG],
+            r = rollout_batch(config, MU, f_hz=[f_hz], hip_phase_deg=[PHASE_DEG], leg_amp_deg=[LEG_AMP_DEG],
                               hip_amp_deg=[hip_amp_deg], hip_offset_deg=[HIP_OFFSET_DEG], model=model,
                               variant=variant, seed=seed)
             row = {"config": config, "mu": MU, "seed": seed}
@@ -94,6 +100,15 @@ def main() -> None:
             found = findings(rows)
             print(f"| {hip:g}° | {inward_mm:+g} | " + " | ".join(cell(rows, c) for c in CONFIGS) + " | "
                   + " | ".join(mark(found[name]) for name, _ in FINDINGS[:5]) + " |", flush=True)
+
+    print(f"\n# the stride frequency at the model's placement, A_hip {HIP_AMPS_DEG[0]:g}°\n")
+    print("| f [Hz] | C1 | C6 | speed C1 / C6 [m/s] |")
+    print("| --- | --- | --- | --- |")
+    for f_hz in FREQS_HZ:
+        rows = walker_rows(BASE, HIP_AMPS_DEG[0], ("C1", "C6"), f_hz)
+        speed = [np.mean([r["fwd_speed_m_s"] for r in rows if r["config"] == c and not r["fell"]] or [np.nan])
+                 for c in ("C1", "C6")]
+        print(f"| {f_hz:g} | {cell(rows, 'C1')} | {cell(rows, 'C6')} | {speed[0]:.3f} / {speed[1]:.3f} |", flush=True)
 
 
 if __name__ == "__main__":
