@@ -28,10 +28,10 @@ times each scale (the variant field `sole_radius_scale`: the vertical semi-axis 
 footprint kept), so that x2 on the deep foot is 180 mm sideways and 720 mm fore-aft. Each row
 then names its scale.
 
-Then (unless ``--no-frequency-check``) a check of the reading the README gives (that a foot unloads by the robot's rolling
-momentum, which the stride frequency drives): C1 and C6 at the model's own placement, A_hip 12
-deg, the stride frequency 1.4-2.0 Hz, the same seeds; falls, speed, single support, clearance,
-contact changes, torso lateral amplitude.
+Then (unless ``--no-frequency-check``) a check of the reading the README gives, that a foot
+unloads by the robot's rolling momentum, which the stride frequency drives: C1 and C6 at the
+model's own placement, the first hip amplitude, the stride frequency 1.4-2.0 Hz, the same seeds;
+falls, speed, single support, clearance, contact changes, torso lateral amplitude.
 
 model/README.md, "Where the foot sits under the hip" and "Flatter feet: the low COM steps, the
 contrast goes", gives what it measured.
