@@ -153,3 +153,39 @@ def test_walkers_and_the_sweep_band_move_with_the_gait(monkeypatch):
                            (["--phase", "nan"], "--phase nan")):
         res = CliRunner().invoke(main, ["sim", "sensitivity", "--no-sweep", *args])
         assert res.exit_code != 0 and fragment in res.output and "Traceback" not in res.output
+
+
+def test_hip_amplitude_moves_the_walkers_and_the_sweep(monkeypatch):
+    """--hip-amp: the walkers and the reduced sweep at that hip amplitude (the default gait's without it);
+    out-of-range and NaN values are refused with the option and its range."""
+    import json
+
+    import numpy as np
+
+    from pengu import constants as C
+    from pengu.cli.main import cli as main
+    from pengu_sim import runner
+
+    seen = []
+
+    def fake(config, mu, *, hip_amp_deg, **kw):
+        seen.append(tuple(np.atleast_1d(hip_amp_deg)))
+        n = len(seen[-1])
+        nan = np.full(n, np.nan)
+        return {k: nan for k in sens.ROW_FIELDS} | {"success": np.ones(n, bool), "fell": np.zeros(n, bool),
+                                                     "fwd_speed_m_s": np.full(n, 0.1)}
+
+    monkeypatch.setattr(runner, "rollout_batch", fake)
+    sens.run_variant("default", 1)
+    assert set(seen) == {(C.DEFAULT_HIP_AMP_DEG,)}
+    seen.clear()
+    sens.run_variant("default", 1, hip_amp_deg=28.0)
+    sens.run_sweep_variant("default", hip_amp_deg=28.0)
+    assert len(seen) == len(sens.CASES) + len(sens.SWEEP_CONFIGS) and all(set(s) == {28.0} for s in seen)
+    res = CliRunner().invoke(main, ["sim", "sensitivity", "--no-sweep", "--hip-amp", "28", "--variants", "default",
+                                    "--json"])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.output)["gait"]["hip_amp_deg"] == 28.0
+    for args, fragment in ((["--hip-amp", "61"], "61"), (["--hip-amp", "nan"], "--hip-amp nan")):
+        res = CliRunner().invoke(main, ["sim", "sensitivity", "--no-sweep", *args])
+        assert res.exit_code != 0 and fragment in res.output and "Traceback" not in res.output

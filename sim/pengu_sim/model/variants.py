@@ -215,6 +215,12 @@ _ALTERNATIVES = [
                                           "radii at its lowest point (semi-axes 120 x 60 x 40 mm): the curvature "
                                           "stays above the COM height further from the bottom", feet="ellipsoids",
             foot_semi_axes_m=(0.12, 0.06, 0.04), cone="elliptic", contact_timeconst_s=0.018, rolling_patch_m=0.01),
+    Variant("feet-under-hips-patch-flat", "feet-under-hips-patch-deep flattened (semi-axes 120 x 60 x 16 mm: "
+                                          "curvature radii 0.9 m fore-aft and 0.225 m sideways at the lowest "
+                                          "point, the sideways one above both COM heights): the middle of the "
+                                          "band of the deep foot's radii x1.75-3 in which every walker stands",
+            feet="ellipsoids", foot_semi_axes_m=(0.12, 0.06, 0.016), cone="elliptic", contact_timeconst_s=0.018,
+            rolling_patch_m=0.01),
     Variant("feet-under-hips-mesh-patch", "feet-under-hips-patch with a mesh foot of the soles' length instead of "
                                           "the ellipsoid (118 x 60 mm, constant radii 0.36 m fore-aft and 0.09 m "
                                           "sideways out to its edge): the footprint kept while the foot pitches",

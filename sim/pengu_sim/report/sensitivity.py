@@ -35,7 +35,9 @@ each variant's change of the default composed on it
 (pengu_sim.model.variants.compose, variants named "MODEL+VARIANT"; an
 elliptic model's cone flips to pyramidal). ``--f`` and ``--phase`` move the
 walkers to another stride frequency and hip phase (where that model walks;
-the reduced sweep's phase band moves with the phase, modulo 360°).
+the reduced sweep's phase band moves with the phase, modulo 360°); ``--hip-amp``
+sets the hip amplitude of the walkers and of the reduced sweep (the default
+gait's 12°; the study's hip swing spans 12–32°).
 """
 from __future__ import annotations
 
@@ -74,9 +76,10 @@ FINDINGS = (
 )
 
 
-def run_variant(variant: str, seeds: int, f_hz: float | None = None, phase_deg: float | None = None) -> list[dict]:
+def run_variant(variant: str, seeds: int, f_hz: float | None = None, phase_deg: float | None = None,
+                hip_amp_deg: float | None = None) -> list[dict]:
     """The walkers' rows for one variant: one dict per (config, mu, seed); the default gait, or at
-    f_hz and phase_deg where given."""
+    f_hz, phase_deg and hip_amp_deg where given."""
     import numpy as np
 
     from pengu import constants as C
@@ -84,12 +87,13 @@ def run_variant(variant: str, seeds: int, f_hz: float | None = None, phase_deg: 
 
     f_hz = C.DEFAULT_FREQ_HZ if f_hz is None else f_hz
     phase_deg = C.DEFAULT_HIP_PHASE_DEG if phase_deg is None else phase_deg
+    hip_amp_deg = C.DEFAULT_HIP_AMP_DEG if hip_amp_deg is None else hip_amp_deg
     out = []
     for config, mu in CASES:
         model = runner.build_rollout_model(config, mu, variant=variant)
         for seed in range(seeds):
             rows = runner.rollout_batch(config, mu, f_hz=[f_hz], hip_phase_deg=[phase_deg],
-                                        leg_amp_deg=[C.DEFAULT_LEG_AMP_DEG], hip_amp_deg=[C.DEFAULT_HIP_AMP_DEG],
+                                        leg_amp_deg=[C.DEFAULT_LEG_AMP_DEG], hip_amp_deg=[hip_amp_deg],
                                         hip_offset_deg=[C.DEFAULT_HIP_OFFSET_DEG], model=model, variant=variant,
                                         seed=seed)
             row = {"variant": variant, "config": config, "mu": mu, "seed": seed}
@@ -109,9 +113,10 @@ def sweep_phases_deg(phase_deg: float | None = None) -> tuple[float, ...]:
     return tuple((p + shift) % 360.0 for p in SWEEP_PHASE_DEG)
 
 
-def run_sweep_variant(variant: str, phase_deg: float | None = None) -> dict:
+def run_sweep_variant(variant: str, phase_deg: float | None = None, hip_amp_deg: float | None = None) -> dict:
     """The reduced sweep of one variant (module doc): {config: {"successful", "robust", "top5_speed_m_s"}};
-    its phase band moved with the walkers' phase_deg where given (sweep_phases_deg)."""
+    its phase band moved with the walkers' phase_deg where given (sweep_phases_deg), at hip_amp_deg
+    where given (the default gait's otherwise)."""
     import numpy as np
 
     from pengu import constants as C
@@ -120,6 +125,7 @@ def run_sweep_variant(variant: str, phase_deg: float | None = None) -> dict:
     from pengu_sim.sweep.robust import robust_plane
 
     phases = sweep_phases_deg(phase_deg)
+    hip_amp_deg = C.DEFAULT_HIP_AMP_DEG if hip_amp_deg is None else hip_amp_deg
     f = np.repeat(np.array(SWEEP_F_HZ), len(phases))
     ph = np.tile(np.array(phases), len(SWEEP_F_HZ))
     n = f.size
@@ -127,7 +133,7 @@ def run_sweep_variant(variant: str, phase_deg: float | None = None) -> dict:
     for config in SWEEP_CONFIGS:
         rows = runner.rollout_batch(config, SWEEP_MU, f_hz=f, hip_phase_deg=ph,
                                     leg_amp_deg=np.full(n, C.DEFAULT_LEG_AMP_DEG),
-                                    hip_amp_deg=np.full(n, C.DEFAULT_HIP_AMP_DEG),
+                                    hip_amp_deg=np.full(n, hip_amp_deg),
                                     hip_offset_deg=np.full(n, C.DEFAULT_HIP_OFFSET_DEG), variant=variant)
         ok = np.asarray(rows["success"], dtype=bool)
         rob = robust_plane(ok.reshape(len(SWEEP_F_HZ), len(phases)), False).reshape(-1)
@@ -246,8 +252,9 @@ def _band(phases) -> str:
 
 
 def _task(args):
-    variant, seeds, sweep, f_hz, phase_deg = args
-    return run_variant(variant, seeds, f_hz, phase_deg), (run_sweep_variant(variant, phase_deg) if sweep else None)
+    variant, seeds, sweep, f_hz, phase_deg, hip_amp_deg = args
+    return (run_variant(variant, seeds, f_hz, phase_deg, hip_amp_deg),
+            run_sweep_variant(variant, phase_deg, hip_amp_deg) if sweep else None)
 
 
 @click.command()
@@ -267,8 +274,11 @@ def _task(args):
 @click.option("--phase", "phase_deg", type=click.FloatRange(0.0, 360.0), default=None, metavar="DEG",
               help="The walkers' hip phase [deg] (default: the default gait's, 240); the reduced sweep's phase "
                    "band moves with it. For a model whose robust region lies elsewhere (--base).")
+@click.option("--hip-amp", "hip_amp_deg", type=click.FloatRange(0.0, 60.0), default=None, metavar="DEG",
+              help="The hip amplitude [deg] of the walkers and the reduced sweep (default: the default gait's, 12; "
+                   "the study's hip swing spans 12-32).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (per-variant summary and every row).")
-def sensitivity(variants, seeds, sweep, workers, base, f_hz, phase_deg, as_json):
+def sensitivity(variants, seeds, sweep, workers, base, f_hz, phase_deg, hip_amp_deg, as_json):
     """The documented walkers (the default gait) across model variants: falls, speed, clearance,
     support fractions, slip per variant.
 
@@ -277,21 +287,23 @@ def sensitivity(variants, seeds, sweep, workers, base, f_hz, phase_deg, as_json)
     and a reduced sweep per variant (successful / robust counts and top-5 % speed of an
     f x phase plane of 30 controllers around the default gait on C1, C3, C4, C6 at mu 0.1).
     With --base MODEL: MODEL first, then each variant's change moved onto it (MODEL+VARIANT);
-    --f and --phase move the walkers (and the sweep's phase band) to where that model walks.
+    --f and --phase move the walkers (and the sweep's phase band) to where that model walks;
+    --hip-amp sets the walkers' and the sweep's hip amplitude.
     """
     from pengu import constants as C
     from pengu.errors import InvalidValue
     from pengu_sim.model.variants import COMPOSE_SEP, DEFAULT, STANDARD_SET, get_variant
 
-    for opt, v, lo, hi in (("f", f_hz, 0.2, 4.0), ("phase", phase_deg, 0.0, 360.0)):
+    for opt, v, lo, hi in (("f", f_hz, 0.2, 4.0), ("phase", phase_deg, 0.0, 360.0), ("hip-amp", hip_amp_deg, 0.0, 60.0)):
         if v is not None and not math.isfinite(v):   # click's FloatRange lets NaN through
             raise InvalidValue(f"--{opt} {v}: a finite number in {lo:g}..{hi:g}")
     names = STANDARD_SET if not variants else tuple(get_variant(v).name for v in variants.split(",") if v.strip())
     if not names:
         raise InvalidValue(f"--variants {variants!r}: name at least one of {', '.join(STANDARD_SET)}")
-    default_gait = f_hz is None and phase_deg is None
+    default_gait = f_hz is None and phase_deg is None and hip_amp_deg is None
     f_hz = C.DEFAULT_FREQ_HZ if f_hz is None else f_hz
     phase_deg = C.DEFAULT_HIP_PHASE_DEG if phase_deg is None else phase_deg
+    hip_amp_deg = C.DEFAULT_HIP_AMP_DEG if hip_amp_deg is None else hip_amp_deg
     base_name = get_variant(base).name
     if base_name != DEFAULT:   # the base first, then each variant's change composed on it
         names = (base_name,) + tuple(f"{base_name}{COMPOSE_SEP}{n}" for n in names if n != DEFAULT)
@@ -300,9 +312,9 @@ def sensitivity(variants, seeds, sweep, workers, base, f_hz, phase_deg, as_json)
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
-            done = list(pool.map(_task, [(n, seeds, sweep, f_hz, phase_deg) for n in names]))
+            done = list(pool.map(_task, [(n, seeds, sweep, f_hz, phase_deg, hip_amp_deg) for n in names]))
     else:
-        done = [_task((n, seeds, sweep, f_hz, phase_deg)) for n in names]
+        done = [_task((n, seeds, sweep, f_hz, phase_deg, hip_amp_deg)) for n in names]
     results = [d[0] for d in done]
     sweeps = [d[1] for d in done]
     summary = [summarize(n, rows) for n, rows in zip(names, results)]
@@ -317,13 +329,14 @@ def sensitivity(variants, seeds, sweep, workers, base, f_hz, phase_deg, as_json)
             return o
 
         click.echo(json.dumps(finite({"cases": [list(c) for c in CASES], "seeds": seeds,
-                                      "gait": {"f_hz": f_hz, "hip_phase_deg": phase_deg},
+                                      "gait": {"f_hz": f_hz, "hip_phase_deg": phase_deg, "hip_amp_deg": hip_amp_deg},
                                       "summary": summary,
                                       "rows": [r for rows in results for r in rows],
                                       "sweep": dict(zip(names, sweeps)) if sweep else None})))
         return
     gait = "default gait" if default_gait else (
-        f"gait f {f_hz:g} Hz, hip phase {phase_deg:g}°, the default's amplitudes and offset")
+        f"gait f {f_hz:g} Hz, hip phase {phase_deg:g}°, A_hip {hip_amp_deg:g}°, the default's crank amplitude "
+        "and offset")
     click.echo(f"{gait} on {', '.join(f'{c} μ{m:g}' for c, m in CASES)}, seeds 0..{seeds - 1}:")
     click.echo("\n".join(markdown(summary)))
     click.echo("\nfindings (from the walkers at μ 0.1; " + "; ".join(f"{k}: {d}" for k, d in FINDINGS) + "):")
