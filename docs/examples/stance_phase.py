@@ -99,9 +99,9 @@ def main() -> None:
     print("| config | seed | left alone (fraction, mid-stance phase °) | right alone | the lean over the stance "
           "foot at mid-stance: lead ° |")
     print("| --- | --- | --- | --- | --- |")
+    models = {config: build_rollout_model(config, MU, variant=variant) for config in ("C4", "C6")}
     leads = {}
-    for config in ("C4", "C6"):
-        model = build_rollout_model(config, MU, variant=variant)
+    for config, model in models.items():
         mids = []
         for seed in SEEDS:
             fl, pl, fr, pr = mid_stance_deg(run(model, variant, config, args.hip_amp, 0.0, 0.0, seed, record=True))
@@ -111,8 +111,7 @@ def main() -> None:
         leads[config] = (mean - 90.0 + 180.0) % 360.0 - 180.0
     print("\n| config | torso amplitude ° | lead ° | what it is | rollouts |")
     print("| --- | --- | --- | --- | --- |")
-    for config in ("C4", "C6"):
-        model = build_rollout_model(config, MU, variant=variant)
+    for config, model in models.items():
         print(f"| {config} | 0 | – | torso roll off | {cell(model, variant, config, args.hip_amp, 0.0, 0.0)} |",
               flush=True)
         over = round(leads[config])

@@ -12,13 +12,11 @@ pengu_sim.report.sensitivity's rule) and the torso's lateral amplitude (mean).
 from __future__ import annotations
 
 import argparse
-import glob
 
-import pyarrow as pa
-import pyarrow.parquet as pq
-
+from pengu.errors import SimError
 from pengu_sim.report.analysis import top_fraction_idx
 from pengu_sim.report.sensitivity import MAX_CONTACT_CHANGES, STEP_CLEARANCE_M
+from pengu_sim.sweep.store import load_table
 
 
 def main() -> None:
@@ -26,10 +24,10 @@ def main() -> None:
     ap.add_argument("results")
     ap.add_argument("--mu", type=float, default=0.1)
     args = ap.parse_args()
-    files = sorted(glob.glob(f"{args.results}/**/*.parquet", recursive=True))
-    if not files:
-        raise SystemExit(f"{args.results}: no sweep rows (*.parquet) there")
-    t = pa.concat_tables([pq.read_table(f) for f in files]).to_pandas()
+    try:
+        t = load_table(args.results).to_pandas()      # verified chunks only; a bad one is named
+    except SimError as exc:
+        raise SystemExit(str(exc)) from None
     t = t[abs(t.mu - args.mu) < 1e-9]
     print("| config | top 5 % rows | speed [m/s] | double / single support | clearance median [mm] (min) "
           "| contact changes (max) | real steps | torso lateral [mm] |")

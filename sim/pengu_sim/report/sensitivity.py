@@ -294,7 +294,8 @@ def sensitivity(variants, seeds, sweep, workers, base, f_hz, phase_deg, hip_amp_
     from pengu.errors import InvalidValue
     from pengu_sim.model.variants import COMPOSE_SEP, DEFAULT, STANDARD_SET, get_variant
 
-    for opt, v, lo, hi in (("f", f_hz, 0.2, 4.0), ("phase", phase_deg, 0.0, 360.0), ("hip-amp", hip_amp_deg, 0.0, 60.0)):
+    for opt, v, lo, hi in (("f", f_hz, 0.2, 4.0), ("phase", phase_deg, 0.0, 360.0),
+                           ("hip-amp", hip_amp_deg, 0.0, 60.0)):
         if v is not None and not math.isfinite(v):   # click's FloatRange lets NaN through
             raise InvalidValue(f"--{opt} {v}: a finite number in {lo:g}..{hi:g}")
     names = STANDARD_SET if not variants else tuple(get_variant(v).name for v in variants.split(",") if v.strip())
